@@ -1,0 +1,34 @@
+# movosc — `make demo` and `make test` are all a newcomer needs.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+OUT    ?= out
+
+.PHONY: venv demo test generate check-generated bench verify paper clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	touch $(STAMP)
+
+demo: venv  ## the paper's Section 5 example: results and figures into out/demo
+	$(BIN)/movosc run --out $(OUT)/demo
+
+test: venv  ## the whole test suite
+	$(BIN)/python -m pytest -q
+
+generate: venv  ## re-derive with SymPy and rewrite generated/
+	$(BIN)/python -m movosc.symbolic.export generated
+
+check-generated: venv  ## fail if regenerating would change generated/
+	@tmp=$$(mktemp -d) && $(BIN)/python -m movosc.symbolic.export $$tmp >/dev/null && \
+	  diff -r -q generated $$tmp -x __pycache__ && rm -rf $$tmp && echo "generated/ is fresh"
+
+bench: venv  ## speed and scaling benchmarks (not part of make test)
+	$(BIN)/python -m benchmarks.run --out $(OUT)/bench
+
+clean:
+	rm -rf $(OUT) build *.egg-info .pytest_cache

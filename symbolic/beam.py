@@ -1,0 +1,138 @@
+"""The beam: Euler-Bernoulli PDE (Eq. 1), window (Eq. 2), modal projection (Eq. 5), sine modes.
+
+The element derivation works with a *generic* mode shape: an undefined function phi_j(z) whose
+only known properties are the support conditions phi(0) = phi(l_b) = 0 and mass-orthonormality.
+The simply supported sine modes (Eq. 4b) and their consequences (frequencies, Eq. 6d; static modal
+load, Eq. 6c; slopes and curvatures, Eqs. 12 and 38) are derived here from the PDE and substituted
+only at export.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+# Beam and load symbols (SI units): span [m], mass per length rho_b*A_b [kg/m],
+# bending stiffness E_b*J_b [N m^2], modal damping ratio [-], gravity [m/s^2].
+l_b = sp.Symbol("l_b", positive=True)
+rhoA = sp.Symbol("rhoA", positive=True)
+EJ = sp.Symbol("EJ", positive=True)
+zeta_b = sp.Symbol("zeta_b", nonnegative=True)
+g = sp.Symbol("g", positive=True)
+
+# Mode indices: j is the test (row) mode, k the trial (column) mode.
+j = sp.Symbol("j", integer=True, positive=True)
+k = sp.Symbol("k", integer=True, positive=True)
+
+
+def window(z: sp.Expr) -> sp.Expr:
+    """chi_b(z) = U(z) - U(z - l_b), Eq. (2); SymPy's Heaviside(0) = 1/2 is the paper's U(0)."""
+    return sp.Heaviside(z) - sp.Heaviside(z - l_b)
+
+
+@dataclass(frozen=True)
+class GenericMode:
+    """An undefined mode shape phi(z) and the names of its values at the supports."""
+
+    index: sp.Symbol
+
+    @property
+    def phi(self) -> sp.Function:
+        return sp.Function(f"phi_{self.index}")
+
+    @property
+    def slope_left(self) -> sp.Symbol:
+        """phi'(0)."""
+        return sp.Symbol(f"dphi0_{self.index}")
+
+    @property
+    def slope_right(self) -> sp.Symbol:
+        """phi'(l_b)."""
+        return sp.Symbol(f"dphil_{self.index}")
+
+    def boundary(self) -> dict:
+        """Support values: phi(0) = phi(l_b) = 0 (simply supported); named slopes."""
+        f = self.phi
+        d1 = sp.Function(f"{f.__name__}_d1")
+        return {
+            f(0): sp.Integer(0),
+            f(l_b): sp.Integer(0),
+            d1(0): self.slope_left,
+            d1(l_b): self.slope_right,
+        }
+
+    def point_symbols(self) -> dict[str, sp.Symbol]:
+        """Names of phi, phi', phi'' evaluated at the oscillator position."""
+        i = self.index
+        return {"phi": sp.Symbol(f"phi_{i}"), "dphi": sp.Symbol(f"dphi_{i}"), "ddphi": sp.Symbol(f"ddphi_{i}")}
+
+    def at_point(self, expr: sp.Expr, z: sp.Symbol) -> sp.Expr:
+        """Replace phi(z), phi'(z), phi''(z) by the point symbols of :meth:`point_symbols`."""
+        f = self.phi
+        s = self.point_symbols()
+        repl = {sp.Derivative(f(z), (z, 2)): s["ddphi"], sp.Derivative(f(z), z): s["dphi"]}
+        return expr.subs(repl).subs(f(z), s["phi"])
+
+
+def point_force_projection(test: GenericMode, z: sp.Symbol) -> sp.Expr:
+    """Modal weight of a unit point force at z: integral of phi_j(x) delta(x - z) over the span.
+
+    Eq. (1) -> (5). SymPy returns phi_j(z) times steps that equal the window chi_b(z) for l_b > 0
+    (H(z) H(l_b - z) = H(z) - H(z - l_b), including H(0) = 1/2 at both supports). The load of
+    Eq. (1) carries a window of its own, so the product is chi_b^2 phi_j; chi_b^2 = chi_b wherever
+    phi_j(z) != 0, and the paper's Eq. (5) form chi_b phi_j is returned.
+    """
+    x = sp.Symbol("x", real=True)
+    weight = sp.integrate(test.phi(x) * sp.DiracDelta(x - z), (x, 0, l_b))
+    expected = test.phi(z) * sp.Heaviside(z) * sp.Heaviside(l_b - z)
+    if sp.simplify(weight - expected) != 0 and sp.simplify(weight - test.phi(z) * sp.Heaviside(l_b - z)) != 0:
+        raise AssertionError(f"unexpected projection of a point force: {weight}")
+    return window(z) * test.phi(z)
+
+
+# --- simply supported sine modes -------------------------------------------------------------
+
+def sine_mode(index: sp.Symbol, z: sp.Expr) -> sp.Expr:
+    """phi_j(z) = sqrt(2 / (rho_b A_b l_b)) sin(j pi z / l_b), Eq. (4b), units kg^-1/2."""
+    return sp.sqrt(2 / (rhoA * l_b)) * sp.sin(index * sp.pi * z / l_b)
+
+
+def sine_mode_properties(index: sp.Symbol) -> dict[str, sp.Expr]:
+    """Everything the runtime needs of mode `index`, derived from the PDE with the sine mode.
+
+    omega2  : from the eigenproblem E_b J_b phi'''' = omega^2 rho_b A_b phi (Eq. 6d, squared)
+    xi      : 2 zeta_b omega (Eq. 6b)
+    p_static: integral of phi_j rho_b A_b g over the span (Eq. 6c; the self weight)
+    dphi0, dphil: slopes at the supports (Eq. 12 at z = 0, l_b)
+    """
+    x = sp.Symbol("x", real=True)
+    phi = sine_mode(index, x)
+    omega2 = sp.Symbol("omega2")
+    (omega2_sol,) = sp.solve(sp.Eq(EJ * sp.diff(phi, x, 4), omega2 * rhoA * phi), omega2)
+    p_static = sp.simplify(sp.integrate(phi * rhoA * g, (x, 0, l_b)))
+    slope = sp.diff(phi, x)
+    return {
+        "omega2": sp.simplify(omega2_sol),
+        "xi": 2 * zeta_b * sp.sqrt(sp.simplify(omega2_sol)),
+        "p_static": p_static,
+        "dphi0": sp.simplify(slope.subs(x, 0)),
+        "dphil": sp.simplify(slope.subs(x, l_b)),
+    }
+
+
+def sine_point_values(index: sp.Symbol, z: sp.Expr) -> dict[str, sp.Expr]:
+    """phi, phi', phi'' of the sine mode at z (Eqs. 4b, 12, 38)."""
+    x = sp.Symbol("x", real=True)
+    phi = sine_mode(index, x)
+    return {
+        "phi": phi.subs(x, z),
+        "dphi": sp.diff(phi, x).subs(x, z),
+        "ddphi": sp.diff(phi, x, 2).subs(x, z),
+    }
+
+
+def orthonormality(a: int, b: int) -> sp.Expr:
+    """integral of rho_b A_b phi_a phi_b over the span (1 if a == b else 0) for concrete modes."""
+    x = sp.Symbol("x", real=True)
+    return sp.simplify(sp.integrate(rhoA * sine_mode(sp.Integer(a), x) * sine_mode(sp.Integer(b), x), (x, 0, l_b)))
