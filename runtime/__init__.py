@@ -1,0 +1,16 @@
+"""movosc runtime: model, time grid, assembly from the generated kernels, Newmark, results, CLI.
+
+    >>> from movosc.runtime import Scenario, simulate
+    >>> result = simulate(Scenario.paper_example(), formulation="absolute")
+    >>> result.summary()["u_mid_max"]
+
+Imports NumPy and CasADi only (never SymPy).
+"""
+
+from .model import Analysis, Beam, Oscillator, Scenario, TimeLaw
+from .results import Result
+from .simulate import simulate
+from .validation import ScenarioError, ScenarioWarning
+
+__all__ = ["Analysis", "Beam", "Oscillator", "Result", "Scenario", "ScenarioError", "ScenarioWarning",
+           "TimeLaw", "simulate"]

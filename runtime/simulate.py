@@ -1,0 +1,49 @@
+"""The one call a user makes: simulate(scenario, formulation=...) -> Result."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+from . import grid as grid_mod
+from .assembly import System
+from .model import FORMULATIONS, IMPULSES, Scenario
+from .newmark import integrate
+from .results import Result
+from .validation import ScenarioError, ScenarioWarning, choice, number
+
+
+def simulate(scenario: Scenario, formulation: str = "absolute", impulses: str = "exact",
+             sigma: float | None = None, engine: str = "reference", progress: bool | None = None) -> Result:
+    """Integrate the scenario in the chosen formulation.
+
+    formulation: "absolute" (Section 3) or "relative" (Section 4).
+    impulses (relative only): "exact" jumps at the crossings, "gauss" (Eq. 51, needs sigma as a
+    ratio sigma/l_b), or "none" (dropped, as most of the literature does).
+    """
+    choice("formulation", formulation, FORMULATIONS)
+    choice("impulses", impulses, IMPULSES)
+    choice("engine", engine, ("reference",))
+    sigma_m = None
+    if formulation == "relative" and impulses == "gauss":
+        if sigma is None:
+            raise ScenarioError("sigma", sigma, "-", "Gaussian impulses need sigma as a ratio sigma/l_b (e.g. 0.02)")
+        sigma_m = number("sigma", sigma, "-", positive=True) * scenario.beam.length
+    a = scenario.analysis
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ScenarioWarning)
+        system = System(scenario, formulation)
+        g = grid_mod.build(a.t_start, a.t_end, scenario.dt, scenario.crossings())
+        bar = None
+        show = sys.stderr.isatty() if progress is None else progress
+        if show and g.t.size > 20000:
+            from tqdm import tqdm
+
+            bar = tqdm(total=g.t.size - 1, unit="step", desc="newmark", leave=False)
+        traj = integrate(system, g, impulses, sigma_m, a.newmark_beta, a.newmark_gamma, progress=bar)
+        if bar is not None:
+            bar.close()
+    msgs = [str(w.message) for w in caught if issubclass(w.category, ScenarioWarning)]
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return Result(scenario, formulation, impulses, sigma, system, traj, engine, msgs)
