@@ -23,6 +23,9 @@ def add_parser(sub) -> None:
     p.add_argument("--dt", metavar="S", help="time step [s], or 'auto' = pi/(10 omega_b,nb) (overrides the scenario)")
     p.add_argument("--t-start", type=float, metavar="S", help="start of the analysed interval [s]")
     p.add_argument("--t-end", type=float, metavar="S", help="end of the analysed interval [s]")
+    p.add_argument("--engine", choices=("auto", "reference", "compiled"), default="auto",
+                   help="compiled: the whole run as compiled C (built once, cached in $MOVOSC_CACHE_DIR or "
+                        "~/.cache/movosc); reference: the step-by-step Newmark loop; auto (default): compiled")
     p.add_argument("--out", default="out/run", metavar="DIR", help="output folder (default: out/run)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(handler=run)
@@ -74,11 +77,11 @@ def run(args: argparse.Namespace) -> int:
 
     scenario = scenario_from_args(args)
     out = writable_dir(args.out)
-    result = simulate(scenario, args.formulation, args.impulses, args.sigma)
+    result = simulate(scenario, args.formulation, args.impulses, args.sigma, engine=args.engine)
     paths = result.write(out, figures=not args.no_figures)
     label = args.formulation + (f", impulses {args.impulses}" if args.formulation == "relative" else "")
     print(f"{scenario.title or 'scenario'} — {label}; {scenario.n_modes} modes, "
-          f"{result.t.size - 1} steps (dt = {scenario.dt:.4g} s)")
+          f"{result.t.size - 1} steps (dt = {scenario.dt:.4g} s), {result.engine} engine")
     print(summary_table(result))
     for key, path in paths.items():
         print(f"  {key:<12} {path}")

@@ -1,4 +1,10 @@
-"""The one call a user makes: simulate(scenario, formulation=...) -> Result."""
+"""The one call a user makes: simulate(scenario, formulation=...) -> Result.
+
+Two engines give the same numbers (round-off apart, see tests/test_engines.py): "reference", the
+readable step-by-step Newmark loop of newmark.py, and "compiled", the whole run as one compiled
+CasADi Function (compiled.py). "auto" (the default) is the fastest available, i.e. "compiled"
+(which runs in the CasADi virtual machine, with a notice, when there is no C compiler).
+"""
 
 from __future__ import annotations
 
@@ -13,17 +19,25 @@ from .results import Result
 from .validation import ScenarioError, ScenarioWarning, choice, number
 
 
+ENGINES = ("auto", "reference", "compiled")
+
+
 def simulate(scenario: Scenario, formulation: str = "absolute", impulses: str = "exact",
-             sigma: float | None = None, engine: str = "reference", progress: bool | None = None) -> Result:
+             sigma: float | None = None, engine: str = "auto", progress: bool | None = None,
+             cache_dir: str | None = None) -> Result:
     """Integrate the scenario in the chosen formulation.
 
     formulation: "absolute" (Section 3) or "relative" (Section 4).
     impulses (relative only): "exact" jumps at the crossings, "gauss" (Eq. 51, needs sigma as a
     ratio sigma/l_b), or "none" (dropped, as most of the literature does).
+    engine: "auto" (= "compiled"), "compiled" or "reference" (see the module docstring).
+    cache_dir: where the compiled engine keeps its builds (default $MOVOSC_CACHE_DIR or
+    ~/.cache/movosc).
     """
     choice("formulation", formulation, FORMULATIONS)
     choice("impulses", impulses, IMPULSES)
-    choice("engine", engine, ("reference",))
+    choice("engine", engine, ENGINES)
+    engine = "compiled" if engine == "auto" else engine
     sigma_m = None
     if formulation == "relative" and impulses == "gauss":
         if sigma is None:
@@ -34,15 +48,21 @@ def simulate(scenario: Scenario, formulation: str = "absolute", impulses: str = 
         warnings.simplefilter("always", ScenarioWarning)
         system = System(scenario, formulation)
         g = grid_mod.build(a.t_start, a.t_end, scenario.dt, scenario.crossings())
-        bar = None
-        show = sys.stderr.isatty() if progress is None else progress
-        if show and g.t.size > 20000:
-            from tqdm import tqdm
+        if engine == "compiled":
+            from . import compiled
 
-            bar = tqdm(total=g.t.size - 1, unit="step", desc="newmark", leave=False)
-        traj = integrate(system, g, impulses, sigma_m, a.newmark_beta, a.newmark_gamma, progress=bar)
-        if bar is not None:
-            bar.close()
+            traj = compiled.integrate(system, g, impulses, sigma_m, a.newmark_beta, a.newmark_gamma,
+                                      cache_dir=cache_dir)
+        else:
+            bar = None
+            show = sys.stderr.isatty() if progress is None else progress
+            if show and g.t.size > 20000:
+                from tqdm import tqdm
+
+                bar = tqdm(total=g.t.size - 1, unit="step", desc="newmark", leave=False)
+            traj = integrate(system, g, impulses, sigma_m, a.newmark_beta, a.newmark_gamma, progress=bar)
+            if bar is not None:
+                bar.close()
     msgs = [str(w.message) for w in caught if issubclass(w.category, ScenarioWarning)]
     for w in caught:
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)

@@ -1,0 +1,153 @@
+"""CasADi Functions compiled to a shared library with the system C compiler, cached on disk.
+
+`load(key_data, names, build)` returns the named Functions. The cache entry is a folder named by
+the sha256 of `key_data` (everything that affects the generated code: the caller puts its
+structure, its source digest and the kernel manifest in it; this module adds the CasADi version,
+the compiler command and flags and the platform). On a hit, the library is loaded with
+`casadi.external` and `build` is never called, so a warm start costs milliseconds. On a miss,
+`build()` makes the Functions, `casadi.CodeGenerator` writes one C file, the compiler turns it into
+`lib.so`, and the folder is moved into place atomically. Without a working compiler the Functions
+run in the CasADi virtual machine and a one-line notice says so.
+
+Cache folder: the `cache_dir` argument, else $MOVOSC_CACHE_DIR, else $XDG_CACHE_HOME/movosc, else
+~/.cache/movosc. Compiler: $MOVOSC_CC, else $CC, else gcc or cc on the PATH ("none" disables).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import casadi as ca
+
+FLAGS = ("-O2", "-shared", "-fPIC")
+LIBRARY = "lib.so"
+
+
+class CompilerNotice(UserWarning):
+    """No C compiler could be used: the compiled engine runs in the CasADi virtual machine."""
+
+
+@dataclass
+class Library:
+    """The loaded Functions and how they were obtained."""
+
+    functions: dict[str, ca.Function]
+    native: bool                 # True: compiled C; False: CasADi virtual machine
+    path: Path | None            # the cache folder (None for the virtual machine)
+    built: bool = False          # True when this call compiled it (a cache miss)
+    build_seconds: float = 0.0   # code generation + compilation time of this call
+    info: dict = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> ca.Function:
+        return self.functions[name]
+
+    def buffer(self, name: str):
+        """(FunctionBuffer, evaluate) of Function `name`, made once: zero-copy calls with NumPy memory."""
+        cache = self.__dict__.setdefault("_buffers", {})
+        if name not in cache:
+            cache[name] = self.functions[name].buffer()
+        return cache[name]
+
+
+def cache_root(cache_dir: str | os.PathLike | None = None) -> Path:
+    """The cache folder: argument, $MOVOSC_CACHE_DIR, $XDG_CACHE_HOME/movosc or ~/.cache/movosc."""
+    if cache_dir is not None:
+        return Path(cache_dir).expanduser()
+    if os.environ.get("MOVOSC_CACHE_DIR"):
+        return Path(os.environ["MOVOSC_CACHE_DIR"]).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "movosc"
+
+
+def compiler() -> list[str] | None:
+    """The compiler command ($MOVOSC_CC, $CC, gcc, cc), or None when there is none."""
+    for var in ("MOVOSC_CC", "CC"):
+        value = os.environ.get(var)
+        if value:
+            if value.strip().lower() == "none":
+                return None
+            cmd = shlex.split(value)
+            return cmd if shutil.which(cmd[0]) else None
+    for name in ("gcc", "cc"):
+        path = shutil.which(name)
+        if path:
+            return [path]
+    return None
+
+
+def digest(key_data: dict, cc: list[str] | None) -> str:
+    full = {"key": key_data, "casadi": ca.__version__, "cc": cc, "flags": FLAGS,
+            "platform": [sys.platform, platform.machine()]}
+    return hashlib.sha256(json.dumps(full, sort_keys=True, default=str).encode()).hexdigest()
+
+
+_NOTICED: set[str] = set()
+
+
+def _notice(message: str) -> None:
+    if message not in _NOTICED:
+        _NOTICED.add(message)
+        warnings.warn(message, CompilerNotice, stacklevel=3)
+
+
+def load(key_data: dict, names: list[str], build: Callable[[], list[ca.Function]],
+         cache_dir: str | os.PathLike | None = None) -> Library:
+    """The Functions `names`, compiled and cached (see the module docstring)."""
+    cc = compiler()
+    key = digest(key_data, cc)
+    root = cache_root(cache_dir)
+    folder = root / key[:24]
+    lib = folder / LIBRARY
+    if cc is not None and lib.exists():
+        try:
+            funs = {n: ca.external(n, str(lib)) for n in names}
+            return Library(funs, True, folder, info=json.loads((folder / "key.json").read_text()))
+        except Exception:  # a corrupt or foreign entry: rebuild it below
+            pass
+    t0 = time.perf_counter()
+    functions = build()
+    by_name = {f.name(): f for f in functions}
+    if cc is None:
+        _notice("movosc: no C compiler found (set MOVOSC_CC or CC); the compiled engine runs in the "
+                "CasADi virtual machine, which is slower")
+        return Library({n: by_name[n] for n in names}, False, None, built=True,
+                       build_seconds=time.perf_counter() - t0)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{key[:24]}-", dir=root))
+        cg = ca.CodeGenerator("engine.c", {"with_header": False})
+        for f in functions:
+            cg.add(f)
+        cg.generate(str(tmp) + os.sep)
+        cmd = [*cc, *FLAGS, "-o", str(tmp / LIBRARY), str(tmp / "engine.c"), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "compiler failed")
+        seconds = time.perf_counter() - t0
+        info = {"key": key_data, "casadi": ca.__version__, "command": cmd, "build_seconds": seconds}
+        (tmp / "key.json").write_text(json.dumps(info, indent=1, default=str) + "\n")
+        try:
+            os.replace(tmp, folder)
+        except OSError:  # another process won the race: use its entry
+            shutil.rmtree(tmp, ignore_errors=True)
+        funs = {n: ca.external(n, str(lib)) for n in names}
+        return Library(funs, True, folder, built=True, build_seconds=seconds, info=info)
+    except Exception as exc:  # compiler missing pieces, unwritable cache, ...
+        if "tmp" in locals():
+            shutil.rmtree(tmp, ignore_errors=True)
+        _notice(f"movosc: could not compile the engine ({exc}); running it in the CasADi virtual machine")
+        return Library({n: by_name[n] for n in names}, False, None, built=True,
+                       build_seconds=time.perf_counter() - t0)
