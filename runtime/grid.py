@@ -33,7 +33,7 @@ class TimeGrid:
 
 
 def build(t_start: float, t_end: float, dt: float, crossings: list[tuple[float, int, float, int]],
-          snap: float = 0.01, align: bool = True) -> TimeGrid:
+          snap: float = 0.01, align: bool = True, instants: list[float] = ()) -> TimeGrid:
     """Uniform nodes t_start + n dt (ending exactly at t_end) with the crossing instants added.
 
     crossings: (t, oscillator, z*, jump) as from Scenario.crossings(). With align=False the
@@ -46,7 +46,7 @@ def build(t_start: float, t_end: float, dt: float, crossings: list[tuple[float, 
     if n > 1 and nodes[-1] - nodes[-2] < snap * dt:
         nodes = np.delete(nodes, -2)
     nodes = list(nodes)
-    times = sorted({c[0] for c in crossings})
+    times = sorted({c[0] for c in crossings} | set(instants))
     if align:
         for tc in times:
             i = int(np.searchsorted(nodes, tc))
@@ -60,6 +60,10 @@ def build(t_start: float, t_end: float, dt: float, crossings: list[tuple[float, 
                 nodes.insert(i, tc)
     t = np.array(nodes)
     events: dict[int, list[Crossing]] = {}
+    for tc in instants:
+        idx = int(np.argmin(np.abs(t - tc)))
+        if t[idx] == tc:
+            events.setdefault(idx, [])
     for tc, osc, zs, jump in crossings:
         idx = int(np.searchsorted(t, tc - 1e-12 * max(1.0, abs(tc))))
         idx = min(idx, len(t) - 1)

@@ -53,10 +53,11 @@ class Kinematics:
         self.sigma = sigma
         self.zeros = np.zeros(system.n_v)
 
-    def at(self, t: float):
+    def at(self, t: float, side: float = 1.0):
+        """Kinematics at t; z'' takes its one-sided limit at a stop/start instant."""
         z = np.array([law.z(t, self.length) for law in self.laws], dtype=float)
         zd = np.array([law.zd(t) for law in self.laws], dtype=float)
-        zdd = np.array([law.acceleration for law in self.laws], dtype=float)
+        zdd = np.array([law.zdd(t, side) for law in self.laws], dtype=float)
         return z, zd, zdd
 
     def deltas(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -66,7 +67,7 @@ class Kinematics:
 
 
 def _matrices(system: System, kin: Kinematics, t: float, side: float):
-    z, zd, zdd = kin.at(t)
+    z, zd, zdd = kin.at(t, side)
     d0, dl = kin.deltas(z)
     sides = np.full(system.n_v, side)
     m, c, k, p = system.matrices(z, zd, zdd, sides, d0, dl)
@@ -100,7 +101,7 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
     x, v = system.initial_state(), np.zeros(n)
 
     def restart(i: int, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if jumps and i in grid.events:
+        if jumps and grid.events.get(i):
             v = v + velocity_jump(system, kin, t[i], x, grid.events[i])
         m, c, k, p = _matrices(system, kin, t[i], +1.0)
         return v, np.linalg.solve(m, p - c @ v - k @ x)

@@ -69,18 +69,18 @@ class Result:
         phi = self.system.mode_values(self.scenario.beam.length / 2)[0]
         return float(phi @ self.system.static_modal())
 
-    def _kinematics(self, t: np.ndarray):
+    def _kinematics(self, t: np.ndarray, side: float = 1.0):
         laws = [o.law for o in self.scenario.oscillators]
         L = self.scenario.beam.length
         z = np.array([law.z(t, L) for law in laws])
         zd = np.array([law.zd(t) for law in laws])
-        zdd = np.array([law.zdd(t) for law in laws])
+        zdd = np.array([law.zdd(t, side) for law in laws])
         return z, zd, zdd
 
     def _observe(self, t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray, side: float):
         """Output forces (len(t), n_v) and wheel displacements u_w (len(t), n_v)."""
         N, nv, n = t.size, self.n_v, self.system.n
-        z, zd, zdd = self._kinematics(t)
+        z, zd, zdd = self._kinematics(t, side)
         fun = self.system.observation.map(N)
         res = fun(z, zd, zdd, np.full((nv, N), side))
         Fq, Fqd, Fqdd = (np.array(r).reshape(nv, n, N, order="F") for r in res[:3])

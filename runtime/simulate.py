@@ -33,7 +33,7 @@ def simulate(scenario: Scenario, formulation: str = "absolute", impulses: str = 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ScenarioWarning)
         system = System(scenario, formulation)
-        g = grid_mod.build(a.t_start, a.t_end, scenario.dt, scenario.crossings())
+        g = grid_mod.build(a.t_start, a.t_end, scenario.dt, scenario.crossings(), instants=scenario.rest_instants())
         bar = None
         show = sys.stderr.isatty() if progress is None else progress
         if show and g.t.size > 20000:
