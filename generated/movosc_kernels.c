@@ -31,6 +31,9 @@ extern "C" {
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
 #define casadi_f1 CASADI_PREFIX(f1)
+#define casadi_f10 CASADI_PREFIX(f10)
+#define casadi_f11 CASADI_PREFIX(f11)
+#define casadi_f12 CASADI_PREFIX(f12)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -38,7 +41,9 @@ extern "C" {
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
+#define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_s0 CASADI_PREFIX(s0)
+#define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_sign CASADI_PREFIX(sign)
 #define casadi_sq CASADI_PREFIX(sq)
 
@@ -71,6 +76,7 @@ CASADI_SYMBOL_EXPORT int movosc_kernels_casadi_int_size(void) { return (int) siz
 CASADI_SYMBOL_EXPORT int movosc_kernels_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
 static const casadi_int casadi_s0[3] = {1, 1, 1};
+static const casadi_int casadi_s1[4] = {1, 1, 0, 0};
 
 /* movosc_beam_mode:(j,l_b,rhoA,EJ,zeta_b,g)->(omega2,xi,p_static,dphi0,dphil) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -1029,8 +1035,645 @@ CASADI_SYMBOL_EXPORT int movosc_abs_oscillator_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* movosc_rel_element:(j,k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g)->(k_vv,c_vv,m_vv,k_vb,k_vb_d0,k_vb_dl,c_vb,m_vb,p_v,k_bv,c_bv,m_bv,k_bb,k_bb_d0,k_bb_dl,c_bb,m_bb,p_b) */
+/* movosc_abs_residual:(j,k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g,q_v,q_k,qd_v,qd_k,qdd_v,qdd_k,delta_0,delta_l)->(r_v,r_b) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27;
+  a00=arg[16]? arg[16][0] : 0;
+  a01=arg[12]? arg[12][0] : 0;
+  a02=arg[8]? arg[8][0] : 0;
+  a01=(a01*a02);
+  a03=arg[6]? arg[6][0] : 0;
+  a04=(a01/a03);
+  a00=(a00+a04);
+  a04=arg[14]? arg[14][0] : 0;
+  a05=arg[7]? arg[7][0] : 0;
+  a04=(a04*a05);
+  a06=(a04/a03);
+  a00=(a00+a06);
+  a06=1.4142135623730951e+00;
+  a07=arg[13]? arg[13][0] : 0;
+  a08=(a07*a02);
+  a08=(a06*a08);
+  a09=arg[9]? arg[9][0] : 0;
+  a10=sqrt(a09);
+  a08=(a08/a10);
+  a11=sqrt(a03);
+  a08=(a08/a11);
+  a12=arg[10]? arg[10][0] : 0;
+  a13=sqrt(a12);
+  a08=(a08/a13);
+  a14=0.;
+  a15=arg[2]? arg[2][0] : 0;
+  a16=(a15-a09);
+  a17=(a14<a16);
+  a18=1.;
+  a19=(a17?a18:0);
+  a17=(!a17);
+  a16=(a16<a14);
+  a16=(!a16);
+  a20=5.0000000000000000e-01;
+  a21=arg[5]? arg[5][0] : 0;
+  a21=(a20*a21);
+  a22=arg[3]? arg[3][0] : 0;
+  a23=casadi_sign(a22);
+  a21=(a21*a23);
+  a20=(a20+a21);
+  a16=(a16?a20:0);
+  a17=(a17?a16:0);
+  a19=(a19+a17);
+  a17=(a08*a19);
+  a16=3.1415926535897931e+00;
+  a21=(a16*a15);
+  a23=arg[1]? arg[1][0] : 0;
+  a24=(a21*a23);
+  a24=(a24/a09);
+  a25=sin(a24);
+  a17=(a17*a25);
+  a00=(a00+a17);
+  a17=arg[15]? arg[15][0] : 0;
+  a26=(a17*a05);
+  a26=(a06*a26);
+  a26=(a26/a10);
+  a26=(a26/a11);
+  a26=(a26/a13);
+  a27=(a26*a19);
+  a27=(a27*a25);
+  a00=(a00+a27);
+  a27=(a14<a15);
+  a18=(a27?a18:0);
+  a27=(!a27);
+  a15=(a15<a14);
+  a15=(!a15);
+  a15=(a15?a20:0);
+  a27=(a27?a15:0);
+  a18=(a18+a27);
+  a08=(a08*a18);
+  a08=(a08*a25);
+  a00=(a00-a08);
+  a26=(a26*a18);
+  a26=(a26*a25);
+  a00=(a00-a26);
+  a16=(a16*a07);
+  a16=(a16*a22);
+  a16=(a16*a05);
+  a16=(a16*a23);
+  a16=(a06*a16);
+  a26=-1.5000000000000000e+00;
+  a26=pow(a09,a26);
+  a16=(a16*a26);
+  a16=(a16/a11);
+  a16=(a16/a13);
+  a16=(a16*a19);
+  a24=cos(a24);
+  a16=(a16*a24);
+  a00=(a00+a16);
+  a16=-3.1415926535897931e+00;
+  a16=(a16*a07);
+  a16=(a16*a22);
+  a16=(a16*a05);
+  a16=(a16*a23);
+  a16=(a06*a16);
+  a16=(a16*a26);
+  a16=(a16/a11);
+  a16=(a16/a13);
+  a16=(a16*a18);
+  a16=(a16*a24);
+  a00=(a00+a16);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[11]? arg[11][0] : 0;
+  a00=(a00*a03);
+  a00=(a06*a00);
+  a00=(a00/a10);
+  a00=(a00/a13);
+  a03=(a00*a19);
+  a16=arg[0]? arg[0][0] : 0;
+  a21=(a21*a16);
+  a21=(a21/a09);
+  a21=sin(a21);
+  a03=(a03*a21);
+  a00=(a00*a18);
+  a00=(a00*a21);
+  a03=(a03-a00);
+  a00=(2.*a07);
+  a00=(a00*a02);
+  a00=(a00/a09);
+  a00=(a00/a12);
+  a16=casadi_sq(a18);
+  a26=(a00*a16);
+  a26=(a26*a21);
+  a26=(a26*a25);
+  a03=(a03+a26);
+  a26=casadi_sq(a19);
+  a00=(a00*a26);
+  a00=(a00*a21);
+  a00=(a00*a25);
+  a03=(a03+a00);
+  a00=(2.*a17);
+  a00=(a00*a05);
+  a00=(a00/a09);
+  a00=(a00/a12);
+  a08=(a00*a16);
+  a08=(a08*a21);
+  a08=(a08*a25);
+  a03=(a03+a08);
+  a00=(a00*a26);
+  a00=(a00*a21);
+  a00=(a00*a25);
+  a03=(a03+a00);
+  a01=(a06*a01);
+  a01=(a01/a10);
+  a01=(a01/a11);
+  a01=(a01/a13);
+  a00=(a01*a19);
+  a00=(a00*a21);
+  a03=(a03+a00);
+  a06=(a06*a04);
+  a06=(a06/a10);
+  a06=(a06/a11);
+  a06=(a06/a13);
+  a13=(a06*a19);
+  a13=(a13*a21);
+  a03=(a03+a13);
+  a01=(a01*a18);
+  a01=(a01*a21);
+  a03=(a03-a01);
+  a06=(a06*a18);
+  a06=(a06*a21);
+  a03=(a03-a06);
+  a06=-4.;
+  a01=(a06*a07);
+  a01=(a01*a02);
+  a01=(a01/a09);
+  a01=(a01/a12);
+  a01=(a01*a18);
+  a01=(a01*a19);
+  a01=(a01*a21);
+  a01=(a01*a25);
+  a03=(a03+a01);
+  a06=(a06*a17);
+  a06=(a06*a05);
+  a06=(a06/a09);
+  a06=(a06/a12);
+  a06=(a06*a18);
+  a06=(a06*a19);
+  a06=(a06*a21);
+  a06=(a06*a25);
+  a03=(a03+a06);
+  a06=6.2831853071795862e+00;
+  a06=(a06*a07);
+  a06=(a06*a22);
+  a06=(a06*a05);
+  a06=(a06*a23);
+  a09=casadi_sq(a09);
+  a06=(a06/a09);
+  a06=(a06/a12);
+  a16=(a06*a16);
+  a16=(a16*a24);
+  a16=(a16*a21);
+  a03=(a03+a16);
+  a06=(a06*a26);
+  a06=(a06*a24);
+  a06=(a06*a21);
+  a03=(a03+a06);
+  a06=-1.2566370614359172e+01;
+  a06=(a06*a07);
+  a06=(a06*a22);
+  a06=(a06*a05);
+  a06=(a06*a23);
+  a06=(a06/a09);
+  a06=(a06/a12);
+  a06=(a06*a18);
+  a06=(a06*a19);
+  a06=(a06*a24);
+  a06=(a06*a21);
+  a03=(a03+a06);
+  if (res[1]!=0) res[1][0]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void movosc_abs_residual_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_abs_residual_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_abs_residual_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_abs_residual_n_in(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_abs_residual_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real movosc_abs_residual_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_abs_residual_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "j";
+    case 1: return "k";
+    case 2: return "z";
+    case 3: return "zd";
+    case 4: return "zdd";
+    case 5: return "side";
+    case 6: return "m_v";
+    case 7: return "c_v";
+    case 8: return "k_v";
+    case 9: return "l_b";
+    case 10: return "rhoA";
+    case 11: return "g";
+    case 12: return "q_v";
+    case 13: return "q_k";
+    case 14: return "qd_v";
+    case 15: return "qd_k";
+    case 16: return "qdd_v";
+    case 17: return "qdd_k";
+    case 18: return "delta_0";
+    case 19: return "delta_l";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_abs_residual_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "r_v";
+    case 1: return "r_b";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_abs_residual_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    case 9: return casadi_s0;
+    case 10: return casadi_s0;
+    case 11: return casadi_s0;
+    case 12: return casadi_s0;
+    case 13: return casadi_s0;
+    case 14: return casadi_s0;
+    case 15: return casadi_s0;
+    case 16: return casadi_s0;
+    case 17: return casadi_s0;
+    case 18: return casadi_s0;
+    case 19: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_abs_residual_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* movosc_abs_residual_jacobian:(j,k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g,q_v,q_k,qd_v,qd_k,qdd_v,qdd_k,delta_0,delta_l)->(dr_v_dq_v,dr_v_dq_k,dr_v_dqd_v,dr_v_dqd_k,dr_v_dqdd_v,dr_v_dqdd_k[1x1,0nz],dr_b_dq_v,dr_b_dq_k,dr_b_dqd_v,dr_b_dqd_k,dr_b_dqdd_v[1x1,0nz],dr_b_dqdd_k[1x1,0nz]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  a00=arg[8]? arg[8][0] : 0;
+  a01=arg[6]? arg[6][0] : 0;
+  a02=(a00/a01);
+  if (res[0]!=0) res[0][0]=a02;
+  a02=3.1415926535897931e+00;
+  a03=arg[2]? arg[2][0] : 0;
+  a04=(a02*a03);
+  a05=arg[1]? arg[1][0] : 0;
+  a06=(a04*a05);
+  a07=arg[9]? arg[9][0] : 0;
+  a06=(a06/a07);
+  a08=sin(a06);
+  a09=0.;
+  a10=(a03-a07);
+  a11=(a09<a10);
+  a12=1.;
+  a13=(a11?a12:0);
+  a11=(!a11);
+  a10=(a10<a09);
+  a10=(!a10);
+  a14=5.0000000000000000e-01;
+  a15=arg[5]? arg[5][0] : 0;
+  a15=(a14*a15);
+  a16=arg[3]? arg[3][0] : 0;
+  a17=casadi_sign(a16);
+  a15=(a15*a17);
+  a14=(a14+a15);
+  a10=(a10?a14:0);
+  a11=(a11?a10:0);
+  a13=(a13+a11);
+  a11=1.4142135623730951e+00;
+  a10=(a11*a00);
+  a15=sqrt(a07);
+  a10=(a10/a15);
+  a17=sqrt(a01);
+  a10=(a10/a17);
+  a18=arg[10]? arg[10][0] : 0;
+  a19=sqrt(a18);
+  a10=(a10/a19);
+  a20=(a13*a10);
+  a21=(a08*a20);
+  a22=(a09<a03);
+  a23=(a22?a12:0);
+  a22=(!a22);
+  a03=(a03<a09);
+  a03=(!a03);
+  a03=(a03?a14:0);
+  a22=(a22?a03:0);
+  a23=(a23+a22);
+  a10=(a23*a10);
+  a22=(a08*a10);
+  a21=(a21-a22);
+  a06=cos(a06);
+  a22=-1.5000000000000000e+00;
+  a22=pow(a07,a22);
+  a03=arg[7]? arg[7][0] : 0;
+  a02=(a02*a16);
+  a02=(a03*a02);
+  a02=(a05*a02);
+  a02=(a11*a02);
+  a02=(a22*a02);
+  a02=(a02/a17);
+  a02=(a02/a19);
+  a02=(a13*a02);
+  a02=(a06*a02);
+  a21=(a21+a02);
+  a02=-3.1415926535897931e+00;
+  a02=(a02*a16);
+  a02=(a03*a02);
+  a02=(a05*a02);
+  a02=(a11*a02);
+  a22=(a22*a02);
+  a22=(a22/a17);
+  a22=(a22/a19);
+  a22=(a23*a22);
+  a22=(a06*a22);
+  a21=(a21+a22);
+  if (res[1]!=0) res[1][0]=a21;
+  a01=(a03/a01);
+  if (res[2]!=0) res[2][0]=a01;
+  a11=(a11*a03);
+  a11=(a11/a15);
+  a11=(a11/a17);
+  a11=(a11/a19);
+  a19=(a13*a11);
+  a17=(a08*a19);
+  a11=(a23*a11);
+  a15=(a08*a11);
+  a17=(a17-a15);
+  if (res[3]!=0) res[3][0]=a17;
+  if (res[4]!=0) res[4][0]=a12;
+  a12=arg[0]? arg[0][0] : 0;
+  a04=(a04*a12);
+  a04=(a04/a07);
+  a04=sin(a04);
+  a20=(a04*a20);
+  a10=(a04*a10);
+  a20=(a20-a10);
+  if (res[6]!=0) res[6][0]=a20;
+  a20=casadi_sq(a23);
+  a10=(2.*a00);
+  a10=(a10/a07);
+  a10=(a10/a18);
+  a12=(a20*a10);
+  a12=(a04*a12);
+  a12=(a08*a12);
+  a17=casadi_sq(a13);
+  a10=(a17*a10);
+  a10=(a04*a10);
+  a10=(a08*a10);
+  a12=(a12+a10);
+  a10=-4.;
+  a00=(a10*a00);
+  a00=(a00/a07);
+  a00=(a00/a18);
+  a00=(a23*a00);
+  a00=(a13*a00);
+  a00=(a04*a00);
+  a00=(a08*a00);
+  a12=(a12+a00);
+  a00=6.2831853071795862e+00;
+  a00=(a00*a16);
+  a00=(a03*a00);
+  a00=(a05*a00);
+  a15=casadi_sq(a07);
+  a00=(a00/a15);
+  a00=(a00/a18);
+  a01=(a20*a00);
+  a01=(a06*a01);
+  a01=(a04*a01);
+  a12=(a12+a01);
+  a00=(a17*a00);
+  a00=(a06*a00);
+  a00=(a04*a00);
+  a12=(a12+a00);
+  a00=-1.2566370614359172e+01;
+  a00=(a00*a16);
+  a00=(a03*a00);
+  a05=(a05*a00);
+  a05=(a05/a15);
+  a05=(a05/a18);
+  a05=(a23*a05);
+  a05=(a13*a05);
+  a06=(a06*a05);
+  a06=(a04*a06);
+  a12=(a12+a06);
+  if (res[7]!=0) res[7][0]=a12;
+  a19=(a04*a19);
+  a11=(a04*a11);
+  a19=(a19-a11);
+  if (res[8]!=0) res[8][0]=a19;
+  a19=(2.*a03);
+  a19=(a19/a07);
+  a19=(a19/a18);
+  a20=(a20*a19);
+  a20=(a04*a20);
+  a20=(a08*a20);
+  a17=(a17*a19);
+  a17=(a04*a17);
+  a17=(a08*a17);
+  a20=(a20+a17);
+  a10=(a10*a03);
+  a10=(a10/a07);
+  a10=(a10/a18);
+  a23=(a23*a10);
+  a13=(a13*a23);
+  a04=(a04*a13);
+  a08=(a08*a04);
+  a20=(a20+a08);
+  if (res[9]!=0) res[9][0]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual_jacobian_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void movosc_abs_residual_jacobian_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_abs_residual_jacobian_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_abs_residual_jacobian_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_abs_residual_jacobian_n_in(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_abs_residual_jacobian_n_out(void) { return 12;}
+
+CASADI_SYMBOL_EXPORT casadi_real movosc_abs_residual_jacobian_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_abs_residual_jacobian_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "j";
+    case 1: return "k";
+    case 2: return "z";
+    case 3: return "zd";
+    case 4: return "zdd";
+    case 5: return "side";
+    case 6: return "m_v";
+    case 7: return "c_v";
+    case 8: return "k_v";
+    case 9: return "l_b";
+    case 10: return "rhoA";
+    case 11: return "g";
+    case 12: return "q_v";
+    case 13: return "q_k";
+    case 14: return "qd_v";
+    case 15: return "qd_k";
+    case 16: return "qdd_v";
+    case 17: return "qdd_k";
+    case 18: return "delta_0";
+    case 19: return "delta_l";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_abs_residual_jacobian_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "dr_v_dq_v";
+    case 1: return "dr_v_dq_k";
+    case 2: return "dr_v_dqd_v";
+    case 3: return "dr_v_dqd_k";
+    case 4: return "dr_v_dqdd_v";
+    case 5: return "dr_v_dqdd_k";
+    case 6: return "dr_b_dq_v";
+    case 7: return "dr_b_dq_k";
+    case 8: return "dr_b_dqd_v";
+    case 9: return "dr_b_dqd_k";
+    case 10: return "dr_b_dqdd_v";
+    case 11: return "dr_b_dqdd_k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_abs_residual_jacobian_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    case 9: return casadi_s0;
+    case 10: return casadi_s0;
+    case 11: return casadi_s0;
+    case 12: return casadi_s0;
+    case 13: return casadi_s0;
+    case 14: return casadi_s0;
+    case 15: return casadi_s0;
+    case 16: return casadi_s0;
+    case 17: return casadi_s0;
+    case 18: return casadi_s0;
+    case 19: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_abs_residual_jacobian_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s1;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    case 9: return casadi_s0;
+    case 10: return casadi_s1;
+    case 11: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20;
+  if (sz_res) *sz_res = 12;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_abs_residual_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 12*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* movosc_rel_element:(j,k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g)->(k_vv,c_vv,m_vv,k_vb,k_vb_d0,k_vb_dl,c_vb,m_vb,p_v,k_bv,c_bv,m_bv,k_bb,k_bb_d0,k_bb_dl,c_bb,m_bb,p_b) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26;
@@ -1333,7 +1976,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int movosc_rel_element(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int movosc_rel_element_checkout(void) {
@@ -1460,7 +2103,7 @@ CASADI_SYMBOL_EXPORT int movosc_rel_element_work_bytes(casadi_int *sz_arg, casad
 }
 
 /* movosc_rel_coupling:(k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g)->(P,c_vb,fc_b,fk_b,fk_b_d0,fk_b_dl,fm_b,k_vb,k_vb_d0,k_vb_dl,m_vb,o_fc_b,o_fk_b,o_fm_b) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24;
@@ -1680,7 +2323,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int movosc_rel_coupling(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int movosc_rel_coupling_checkout(void) {
@@ -1797,7 +2440,7 @@ CASADI_SYMBOL_EXPORT int movosc_rel_coupling_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* movosc_rel_oscillator:(z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g)->(c_vv,f_0,fc_v,fk_v,fm_v,k_vv,m_vv,o_f_0,o_fc_v,o_fk_v,o_fm_v,p_v) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[5]? arg[5][0] : 0;
   a1=arg[4]? arg[4][0] : 0;
@@ -1829,7 +2472,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int movosc_rel_oscillator(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int movosc_rel_oscillator_checkout(void) {
@@ -1939,8 +2582,880 @@ CASADI_SYMBOL_EXPORT int movosc_rel_oscillator_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
+/* movosc_rel_residual:(j,k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g,q_v,q_k,qd_v,qd_k,qdd_v,qdd_k,delta_0,delta_l)->(r_v,r_b) */
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[16]? arg[16][0] : 0;
+  a01=arg[11]? arg[11][0] : 0;
+  a02=arg[6]? arg[6][0] : 0;
+  a03=sqrt(a02);
+  a04=(a01*a03);
+  a04=(a00-a04);
+  a05=arg[12]? arg[12][0] : 0;
+  a06=arg[8]? arg[8][0] : 0;
+  a05=(a05*a06);
+  a05=(a05/a02);
+  a04=(a04+a05);
+  a05=arg[14]? arg[14][0] : 0;
+  a06=arg[7]? arg[7][0] : 0;
+  a05=(a05*a06);
+  a05=(a05/a02);
+  a04=(a04+a05);
+  a05=1.4142135623730951e+00;
+  a06=arg[17]? arg[17][0] : 0;
+  a07=(a05*a06);
+  a08=arg[9]? arg[9][0] : 0;
+  a09=sqrt(a08);
+  a07=(a07/a09);
+  a07=(a07*a03);
+  a10=arg[10]? arg[10][0] : 0;
+  a11=sqrt(a10);
+  a07=(a07/a11);
+  a12=0.;
+  a13=arg[2]? arg[2][0] : 0;
+  a14=(a12<a13);
+  a15=1.;
+  a16=(a14?a15:0);
+  a14=(!a14);
+  a17=(a13<a12);
+  a17=(!a17);
+  a18=5.0000000000000000e-01;
+  a19=arg[5]? arg[5][0] : 0;
+  a19=(a18*a19);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=casadi_sign(a20);
+  a19=(a19*a21);
+  a18=(a18+a19);
+  a17=(a17?a18:0);
+  a14=(a14?a17:0);
+  a16=(a16+a14);
+  a14=(a07*a16);
+  a17=3.1415926535897931e+00;
+  a19=(a17*a13);
+  a21=arg[1]? arg[1][0] : 0;
+  a22=(a19*a21);
+  a22=(a22/a08);
+  a23=sin(a22);
+  a14=(a14*a23);
+  a04=(a04+a14);
+  a13=(a13-a08);
+  a14=(a12<a13);
+  a24=(a14?a15:0);
+  a14=(!a14);
+  a13=(a13<a12);
+  a13=(!a13);
+  a13=(a13?a18:0);
+  a14=(a14?a13:0);
+  a24=(a24+a14);
+  a07=(a07*a24);
+  a07=(a07*a23);
+  a04=(a04-a07);
+  a07=arg[18]? arg[18][0] : 0;
+  a14=(a17*a07);
+  a13=arg[13]? arg[13][0] : 0;
+  a14=(a14*a13);
+  a14=(a14*a21);
+  a14=(a05*a14);
+  a18=casadi_sq(a20);
+  a14=(a14*a18);
+  a12=-1.5000000000000000e+00;
+  a12=pow(a08,a12);
+  a14=(a14*a12);
+  a14=(a14*a03);
+  a14=(a14/a11);
+  a04=(a04+a14);
+  a17=(a17*a13);
+  a14=arg[4]? arg[4][0] : 0;
+  a17=(a17*a14);
+  a17=(a17*a21);
+  a17=(a05*a17);
+  a17=(a17*a12);
+  a17=(a17*a03);
+  a17=(a17/a11);
+  a17=(a17*a16);
+  a22=cos(a22);
+  a17=(a17*a22);
+  a04=(a04+a17);
+  a17=1.3957728399277759e+01;
+  a17=(a17*a13);
+  a17=(a17*a18);
+  a25=-2.5000000000000000e+00;
+  a25=pow(a08,a25);
+  a17=(a17*a25);
+  a17=(a17*a03);
+  a17=(a17/a11);
+  a25=casadi_sq(a21);
+  a17=(a17*a25);
+  a26=(a17*a24);
+  a26=(a26*a23);
+  a04=(a04+a26);
+  a26=-3.1415926535897931e+00;
+  a27=arg[19]? arg[19][0] : 0;
+  a28=(a26*a27);
+  a28=(a28*a13);
+  a28=(a28*a21);
+  a29=2.;
+  a29=fmod(a21,a29);
+  a29=(2.*a29);
+  a15=(a15-a29);
+  a28=(a28*a15);
+  a28=(a05*a28);
+  a28=(a28*a18);
+  a28=(a28*a12);
+  a28=(a28*a03);
+  a28=(a28/a11);
+  a04=(a04+a28);
+  a26=(a26*a13);
+  a26=(a26*a14);
+  a26=(a26*a21);
+  a26=(a05*a26);
+  a26=(a26*a12);
+  a26=(a26*a03);
+  a26=(a26/a11);
+  a26=(a26*a24);
+  a26=(a26*a22);
+  a04=(a04+a26);
+  a17=(a17*a16);
+  a17=(a17*a23);
+  a04=(a04-a17);
+  a17=-6.2831853071795862e+00;
+  a26=arg[15]? arg[15][0] : 0;
+  a28=(a17*a26);
+  a28=(a28*a20);
+  a28=(a28*a21);
+  a28=(a05*a28);
+  a28=(a28*a12);
+  a28=(a28*a03);
+  a28=(a28/a11);
+  a28=(a28*a24);
+  a28=(a28*a22);
+  a04=(a04+a28);
+  a28=6.2831853071795862e+00;
+  a29=(a28*a26);
+  a29=(a29*a20);
+  a29=(a29*a21);
+  a29=(a05*a29);
+  a29=(a29*a12);
+  a29=(a29*a03);
+  a29=(a29/a11);
+  a29=(a29*a16);
+  a29=(a29*a22);
+  a04=(a04+a29);
+  if (res[0]!=0) res[0][0]=a04;
+  a00=(a05*a00);
+  a00=(a00/a09);
+  a00=(a00*a03);
+  a00=(a00/a11);
+  a03=(a00*a16);
+  a04=arg[0]? arg[0][0] : 0;
+  a19=(a19*a04);
+  a19=(a19/a08);
+  a19=sin(a19);
+  a03=(a03*a19);
+  a01=(a01*a02);
+  a05=(a05*a01);
+  a05=(a05/a09);
+  a05=(a05/a11);
+  a11=(a05*a24);
+  a11=(a11*a19);
+  a03=(a03+a11);
+  a00=(a00*a24);
+  a00=(a00*a19);
+  a03=(a03-a00);
+  a05=(a05*a16);
+  a05=(a05*a19);
+  a03=(a03-a05);
+  a05=(2.*a06);
+  a05=(a05*a02);
+  a05=(a05/a08);
+  a05=(a05/a10);
+  a00=casadi_sq(a16);
+  a11=(a05*a00);
+  a11=(a11*a19);
+  a11=(a11*a23);
+  a03=(a03+a11);
+  a11=casadi_sq(a24);
+  a05=(a05*a11);
+  a05=(a05*a19);
+  a05=(a05*a23);
+  a03=(a03+a05);
+  a05=-4.;
+  a05=(a05*a06);
+  a05=(a05*a02);
+  a05=(a05/a08);
+  a05=(a05/a10);
+  a05=(a05*a16);
+  a05=(a05*a24);
+  a05=(a05*a19);
+  a05=(a05*a23);
+  a03=(a03+a05);
+  a05=(a17*a07);
+  a05=(a05*a13);
+  a05=(a05*a02);
+  a05=(a05*a21);
+  a05=(a05*a18);
+  a06=casadi_sq(a08);
+  a05=(a05/a06);
+  a05=(a05/a10);
+  a05=(a05*a24);
+  a05=(a05*a19);
+  a03=(a03+a05);
+  a05=9.8696044010893580e+00;
+  a09=-2.;
+  a09=(a09*a13);
+  a09=(a09*a02);
+  a09=(a05*a09);
+  a09=(a09*a18);
+  a08=(a08*a06);
+  a09=(a09/a08);
+  a09=(a09/a10);
+  a09=(a09*a25);
+  a01=(a09*a00);
+  a01=(a01*a19);
+  a01=(a01*a23);
+  a03=(a03+a01);
+  a09=(a09*a11);
+  a09=(a09*a19);
+  a09=(a09*a23);
+  a03=(a03+a09);
+  a07=(a28*a07);
+  a07=(a07*a13);
+  a07=(a07*a02);
+  a07=(a07*a21);
+  a07=(a07*a18);
+  a07=(a07/a06);
+  a07=(a07/a10);
+  a07=(a07*a16);
+  a07=(a07*a19);
+  a03=(a03+a07);
+  a07=(a28*a13);
+  a07=(a07*a14);
+  a07=(a07*a02);
+  a07=(a07*a21);
+  a07=(a07/a06);
+  a07=(a07/a10);
+  a09=(a07*a00);
+  a09=(a09*a22);
+  a09=(a09*a19);
+  a03=(a03+a09);
+  a07=(a07*a11);
+  a07=(a07*a22);
+  a07=(a07*a19);
+  a03=(a03+a07);
+  a07=1.2566370614359172e+01;
+  a07=(a07*a26);
+  a07=(a07*a20);
+  a07=(a07*a02);
+  a07=(a07*a21);
+  a07=(a07/a06);
+  a07=(a07/a10);
+  a00=(a07*a00);
+  a00=(a00*a22);
+  a00=(a00*a19);
+  a03=(a03+a00);
+  a07=(a07*a11);
+  a07=(a07*a22);
+  a07=(a07*a19);
+  a03=(a03+a07);
+  a07=-2.5132741228718345e+01;
+  a07=(a07*a26);
+  a07=(a07*a20);
+  a07=(a07*a02);
+  a07=(a07*a21);
+  a07=(a07/a06);
+  a07=(a07/a10);
+  a07=(a07*a16);
+  a07=(a07*a24);
+  a07=(a07*a22);
+  a07=(a07*a19);
+  a03=(a03+a07);
+  a07=-1.2566370614359172e+01;
+  a07=(a07*a13);
+  a07=(a07*a14);
+  a07=(a07*a02);
+  a07=(a07*a21);
+  a07=(a07/a06);
+  a07=(a07/a10);
+  a07=(a07*a16);
+  a07=(a07*a24);
+  a07=(a07*a22);
+  a07=(a07*a19);
+  a03=(a03+a07);
+  a17=(a17*a27);
+  a17=(a17*a13);
+  a17=(a17*a02);
+  a17=(a17*a21);
+  a17=(a17*a15);
+  a17=(a17*a18);
+  a17=(a17/a06);
+  a17=(a17/a10);
+  a17=(a17*a16);
+  a17=(a17*a19);
+  a03=(a03+a17);
+  a28=(a28*a27);
+  a28=(a28*a13);
+  a28=(a28*a02);
+  a28=(a28*a21);
+  a28=(a28*a15);
+  a28=(a28*a18);
+  a28=(a28/a06);
+  a28=(a28/a10);
+  a28=(a28*a24);
+  a28=(a28*a19);
+  a03=(a03+a28);
+  a28=4.;
+  a28=(a28*a13);
+  a28=(a28*a02);
+  a05=(a05*a28);
+  a05=(a05*a18);
+  a05=(a05/a08);
+  a05=(a05/a10);
+  a05=(a05*a25);
+  a05=(a05*a16);
+  a05=(a05*a24);
+  a05=(a05*a19);
+  a05=(a05*a23);
+  a03=(a03+a05);
+  if (res[1]!=0) res[1][0]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void movosc_rel_residual_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_rel_residual_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_rel_residual_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_rel_residual_n_in(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_rel_residual_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real movosc_rel_residual_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_rel_residual_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "j";
+    case 1: return "k";
+    case 2: return "z";
+    case 3: return "zd";
+    case 4: return "zdd";
+    case 5: return "side";
+    case 6: return "m_v";
+    case 7: return "c_v";
+    case 8: return "k_v";
+    case 9: return "l_b";
+    case 10: return "rhoA";
+    case 11: return "g";
+    case 12: return "q_v";
+    case 13: return "q_k";
+    case 14: return "qd_v";
+    case 15: return "qd_k";
+    case 16: return "qdd_v";
+    case 17: return "qdd_k";
+    case 18: return "delta_0";
+    case 19: return "delta_l";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_rel_residual_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "r_v";
+    case 1: return "r_b";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_rel_residual_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    case 9: return casadi_s0;
+    case 10: return casadi_s0;
+    case 11: return casadi_s0;
+    case 12: return casadi_s0;
+    case 13: return casadi_s0;
+    case 14: return casadi_s0;
+    case 15: return casadi_s0;
+    case 16: return casadi_s0;
+    case 17: return casadi_s0;
+    case 18: return casadi_s0;
+    case 19: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_rel_residual_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* movosc_rel_residual_jacobian:(j,k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g,q_v,q_k,qd_v,qd_k,qdd_v,qdd_k,delta_0,delta_l)->(dr_v_dq_v,dr_v_dq_k,dr_v_dqd_v,dr_v_dqd_k,dr_v_dqdd_v,dr_v_dqdd_k,dr_b_dq_v[1x1,0nz],dr_b_dq_k,dr_b_dqd_v[1x1,0nz],dr_b_dqd_k,dr_b_dqdd_v,dr_b_dqdd_k) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25;
+  a00=arg[8]? arg[8][0] : 0;
+  a01=arg[6]? arg[6][0] : 0;
+  a00=(a00/a01);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=sqrt(a01);
+  a02=arg[9]? arg[9][0] : 0;
+  a03=-1.5000000000000000e+00;
+  a03=pow(a02,a03);
+  a04=arg[3]? arg[3][0] : 0;
+  a05=casadi_sq(a04);
+  a06=1.4142135623730951e+00;
+  a07=arg[1]? arg[1][0] : 0;
+  a08=3.1415926535897931e+00;
+  a09=arg[18]? arg[18][0] : 0;
+  a10=(a08*a09);
+  a10=(a07*a10);
+  a10=(a06*a10);
+  a10=(a05*a10);
+  a10=(a03*a10);
+  a10=(a00*a10);
+  a11=arg[10]? arg[10][0] : 0;
+  a12=sqrt(a11);
+  a10=(a10/a12);
+  a13=arg[2]? arg[2][0] : 0;
+  a14=(a08*a13);
+  a15=(a14*a07);
+  a15=(a15/a02);
+  a16=cos(a15);
+  a17=0.;
+  a18=(a17<a13);
+  a19=1.;
+  a20=(a18?a19:0);
+  a18=(!a18);
+  a21=(a13<a17);
+  a21=(!a21);
+  a22=5.0000000000000000e-01;
+  a23=arg[5]? arg[5][0] : 0;
+  a23=(a22*a23);
+  a24=casadi_sign(a04);
+  a23=(a23*a24);
+  a22=(a22+a23);
+  a21=(a21?a22:0);
+  a18=(a18?a21:0);
+  a20=(a20+a18);
+  a18=arg[4]? arg[4][0] : 0;
+  a08=(a08*a18);
+  a08=(a07*a08);
+  a08=(a06*a08);
+  a08=(a03*a08);
+  a08=(a00*a08);
+  a08=(a08/a12);
+  a08=(a20*a08);
+  a08=(a16*a08);
+  a10=(a10+a08);
+  a15=sin(a15);
+  a13=(a13-a02);
+  a08=(a17<a13);
+  a21=(a08?a19:0);
+  a08=(!a08);
+  a13=(a13<a17);
+  a13=(!a13);
+  a13=(a13?a22:0);
+  a08=(a08?a13:0);
+  a21=(a21+a08);
+  a08=casadi_sq(a07);
+  a13=-2.5000000000000000e+00;
+  a13=pow(a02,a13);
+  a22=1.3957728399277759e+01;
+  a22=(a22*a05);
+  a13=(a13*a22);
+  a13=(a00*a13);
+  a13=(a13/a12);
+  a13=(a08*a13);
+  a22=(a21*a13);
+  a22=(a15*a22);
+  a10=(a10+a22);
+  a22=2.;
+  a22=fmod(a07,a22);
+  a22=(2.*a22);
+  a22=(a19-a22);
+  a17=-3.1415926535897931e+00;
+  a23=arg[19]? arg[19][0] : 0;
+  a24=(a17*a23);
+  a24=(a07*a24);
+  a24=(a22*a24);
+  a24=(a06*a24);
+  a24=(a05*a24);
+  a24=(a03*a24);
+  a24=(a00*a24);
+  a24=(a24/a12);
+  a10=(a10+a24);
+  a17=(a17*a18);
+  a17=(a07*a17);
+  a17=(a06*a17);
+  a17=(a03*a17);
+  a17=(a00*a17);
+  a17=(a17/a12);
+  a17=(a21*a17);
+  a17=(a16*a17);
+  a10=(a10+a17);
+  a13=(a20*a13);
+  a13=(a15*a13);
+  a10=(a10-a13);
+  if (res[1]!=0) res[1][0]=a10;
+  a10=arg[7]? arg[7][0] : 0;
+  a10=(a10/a01);
+  if (res[2]!=0) res[2][0]=a10;
+  a10=-6.2831853071795862e+00;
+  a13=(a10*a04);
+  a13=(a07*a13);
+  a13=(a06*a13);
+  a13=(a03*a13);
+  a13=(a00*a13);
+  a13=(a13/a12);
+  a13=(a21*a13);
+  a13=(a16*a13);
+  a17=6.2831853071795862e+00;
+  a24=(a17*a04);
+  a24=(a07*a24);
+  a24=(a06*a24);
+  a03=(a03*a24);
+  a03=(a00*a03);
+  a03=(a03/a12);
+  a03=(a20*a03);
+  a03=(a16*a03);
+  a13=(a13+a03);
+  if (res[3]!=0) res[3][0]=a13;
+  if (res[4]!=0) res[4][0]=a19;
+  a19=sqrt(a02);
+  a06=(a06/a19);
+  a00=(a00*a06);
+  a00=(a00/a12);
+  a12=(a20*a00);
+  a06=(a15*a12);
+  a00=(a21*a00);
+  a19=(a15*a00);
+  a06=(a06-a19);
+  if (res[5]!=0) res[5][0]=a06;
+  a06=arg[0]? arg[0][0] : 0;
+  a14=(a14*a06);
+  a14=(a14/a02);
+  a14=sin(a14);
+  a06=(a10*a09);
+  a06=(a01*a06);
+  a06=(a07*a06);
+  a06=(a05*a06);
+  a19=casadi_sq(a02);
+  a06=(a06/a19);
+  a06=(a06/a11);
+  a06=(a21*a06);
+  a06=(a14*a06);
+  a13=casadi_sq(a20);
+  a03=-1.9739208802178716e+01;
+  a03=(a03*a01);
+  a03=(a05*a03);
+  a24=(a02*a19);
+  a03=(a03/a24);
+  a03=(a03/a11);
+  a03=(a08*a03);
+  a25=(a13*a03);
+  a25=(a14*a25);
+  a25=(a15*a25);
+  a06=(a06+a25);
+  a25=casadi_sq(a21);
+  a03=(a25*a03);
+  a03=(a14*a03);
+  a03=(a15*a03);
+  a06=(a06+a03);
+  a09=(a17*a09);
+  a09=(a01*a09);
+  a09=(a07*a09);
+  a09=(a05*a09);
+  a09=(a09/a19);
+  a09=(a09/a11);
+  a09=(a20*a09);
+  a09=(a14*a09);
+  a06=(a06+a09);
+  a09=(a17*a18);
+  a09=(a01*a09);
+  a09=(a07*a09);
+  a09=(a09/a19);
+  a09=(a09/a11);
+  a03=(a13*a09);
+  a03=(a16*a03);
+  a03=(a14*a03);
+  a06=(a06+a03);
+  a09=(a25*a09);
+  a09=(a16*a09);
+  a09=(a14*a09);
+  a06=(a06+a09);
+  a09=-1.2566370614359172e+01;
+  a09=(a09*a18);
+  a09=(a01*a09);
+  a09=(a07*a09);
+  a09=(a09/a19);
+  a09=(a09/a11);
+  a09=(a20*a09);
+  a09=(a21*a09);
+  a09=(a16*a09);
+  a09=(a14*a09);
+  a06=(a06+a09);
+  a10=(a10*a23);
+  a10=(a01*a10);
+  a10=(a07*a10);
+  a10=(a22*a10);
+  a10=(a05*a10);
+  a10=(a10/a19);
+  a10=(a10/a11);
+  a10=(a20*a10);
+  a10=(a14*a10);
+  a06=(a06+a10);
+  a17=(a17*a23);
+  a17=(a01*a17);
+  a17=(a07*a17);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a22/a19);
+  a22=(a22/a11);
+  a22=(a21*a22);
+  a22=(a14*a22);
+  a06=(a06+a22);
+  a22=3.9478417604357432e+01;
+  a22=(a22*a01);
+  a05=(a05*a22);
+  a05=(a05/a24);
+  a05=(a05/a11);
+  a08=(a08*a05);
+  a08=(a20*a08);
+  a08=(a21*a08);
+  a08=(a14*a08);
+  a08=(a15*a08);
+  a06=(a06+a08);
+  if (res[7]!=0) res[7][0]=a06;
+  a06=1.2566370614359172e+01;
+  a06=(a06*a04);
+  a06=(a01*a06);
+  a06=(a07*a06);
+  a06=(a06/a19);
+  a06=(a06/a11);
+  a08=(a13*a06);
+  a08=(a16*a08);
+  a08=(a14*a08);
+  a06=(a25*a06);
+  a06=(a16*a06);
+  a06=(a14*a06);
+  a08=(a08+a06);
+  a06=-2.5132741228718345e+01;
+  a06=(a06*a04);
+  a06=(a01*a06);
+  a07=(a07*a06);
+  a07=(a07/a19);
+  a07=(a07/a11);
+  a07=(a20*a07);
+  a07=(a21*a07);
+  a16=(a16*a07);
+  a16=(a14*a16);
+  a08=(a08+a16);
+  if (res[9]!=0) res[9][0]=a08;
+  a12=(a14*a12);
+  a00=(a14*a00);
+  a12=(a12-a00);
+  if (res[10]!=0) res[10][0]=a12;
+  a12=(2.*a01);
+  a12=(a12/a02);
+  a12=(a12/a11);
+  a13=(a13*a12);
+  a13=(a14*a13);
+  a13=(a15*a13);
+  a25=(a25*a12);
+  a25=(a14*a25);
+  a25=(a15*a25);
+  a13=(a13+a25);
+  a25=-4.;
+  a25=(a25*a01);
+  a25=(a25/a02);
+  a25=(a25/a11);
+  a20=(a20*a25);
+  a21=(a21*a20);
+  a14=(a14*a21);
+  a15=(a15*a14);
+  a13=(a13+a15);
+  if (res[11]!=0) res[11][0]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual_jacobian_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void movosc_rel_residual_jacobian_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_rel_residual_jacobian_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void movosc_rel_residual_jacobian_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_rel_residual_jacobian_n_in(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_int movosc_rel_residual_jacobian_n_out(void) { return 12;}
+
+CASADI_SYMBOL_EXPORT casadi_real movosc_rel_residual_jacobian_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_rel_residual_jacobian_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "j";
+    case 1: return "k";
+    case 2: return "z";
+    case 3: return "zd";
+    case 4: return "zdd";
+    case 5: return "side";
+    case 6: return "m_v";
+    case 7: return "c_v";
+    case 8: return "k_v";
+    case 9: return "l_b";
+    case 10: return "rhoA";
+    case 11: return "g";
+    case 12: return "q_v";
+    case 13: return "q_k";
+    case 14: return "qd_v";
+    case 15: return "qd_k";
+    case 16: return "qdd_v";
+    case 17: return "qdd_k";
+    case 18: return "delta_0";
+    case 19: return "delta_l";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* movosc_rel_residual_jacobian_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "dr_v_dq_v";
+    case 1: return "dr_v_dq_k";
+    case 2: return "dr_v_dqd_v";
+    case 3: return "dr_v_dqd_k";
+    case 4: return "dr_v_dqdd_v";
+    case 5: return "dr_v_dqdd_k";
+    case 6: return "dr_b_dq_v";
+    case 7: return "dr_b_dq_k";
+    case 8: return "dr_b_dqd_v";
+    case 9: return "dr_b_dqd_k";
+    case 10: return "dr_b_dqdd_v";
+    case 11: return "dr_b_dqdd_k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_rel_residual_jacobian_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    case 9: return casadi_s0;
+    case 10: return casadi_s0;
+    case 11: return casadi_s0;
+    case 12: return casadi_s0;
+    case 13: return casadi_s0;
+    case 14: return casadi_s0;
+    case 15: return casadi_s0;
+    case 16: return casadi_s0;
+    case 17: return casadi_s0;
+    case 18: return casadi_s0;
+    case 19: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* movosc_rel_residual_jacobian_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s1;
+    case 7: return casadi_s0;
+    case 8: return casadi_s1;
+    case 9: return casadi_s0;
+    case 10: return casadi_s0;
+    case 11: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20;
+  if (sz_res) *sz_res = 12;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int movosc_rel_residual_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 20*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 12*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* movosc_gamma:(k,z,zd,zdd,side,m_v,c_v,k_v,l_b,rhoA,g)->(gamma_vb,dgamma_vb,ddgamma_vb,ddgamma_vb_d0,ddgamma_vb_dl,offset_v) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
   a00=-1.4142135623730951e+00;
@@ -2084,7 +3599,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int movosc_gamma(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int movosc_gamma_checkout(void) {

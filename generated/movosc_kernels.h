@@ -107,6 +107,42 @@ int movosc_abs_oscillator_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define movosc_abs_oscillator_SZ_RES 12
 #define movosc_abs_oscillator_SZ_IW 0
 #define movosc_abs_oscillator_SZ_W 0
+int movosc_abs_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int movosc_abs_residual_checkout(void);
+void movosc_abs_residual_release(int mem);
+void movosc_abs_residual_incref(void);
+void movosc_abs_residual_decref(void);
+casadi_int movosc_abs_residual_n_in(void);
+casadi_int movosc_abs_residual_n_out(void);
+casadi_real movosc_abs_residual_default_in(casadi_int i);
+const char* movosc_abs_residual_name_in(casadi_int i);
+const char* movosc_abs_residual_name_out(casadi_int i);
+const casadi_int* movosc_abs_residual_sparsity_in(casadi_int i);
+const casadi_int* movosc_abs_residual_sparsity_out(casadi_int i);
+int movosc_abs_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int movosc_abs_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define movosc_abs_residual_SZ_ARG 20
+#define movosc_abs_residual_SZ_RES 2
+#define movosc_abs_residual_SZ_IW 0
+#define movosc_abs_residual_SZ_W 0
+int movosc_abs_residual_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int movosc_abs_residual_jacobian_checkout(void);
+void movosc_abs_residual_jacobian_release(int mem);
+void movosc_abs_residual_jacobian_incref(void);
+void movosc_abs_residual_jacobian_decref(void);
+casadi_int movosc_abs_residual_jacobian_n_in(void);
+casadi_int movosc_abs_residual_jacobian_n_out(void);
+casadi_real movosc_abs_residual_jacobian_default_in(casadi_int i);
+const char* movosc_abs_residual_jacobian_name_in(casadi_int i);
+const char* movosc_abs_residual_jacobian_name_out(casadi_int i);
+const casadi_int* movosc_abs_residual_jacobian_sparsity_in(casadi_int i);
+const casadi_int* movosc_abs_residual_jacobian_sparsity_out(casadi_int i);
+int movosc_abs_residual_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int movosc_abs_residual_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define movosc_abs_residual_jacobian_SZ_ARG 20
+#define movosc_abs_residual_jacobian_SZ_RES 12
+#define movosc_abs_residual_jacobian_SZ_IW 0
+#define movosc_abs_residual_jacobian_SZ_W 0
 int movosc_rel_element(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int movosc_rel_element_checkout(void);
 void movosc_rel_element_release(int mem);
@@ -161,6 +197,42 @@ int movosc_rel_oscillator_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define movosc_rel_oscillator_SZ_RES 12
 #define movosc_rel_oscillator_SZ_IW 0
 #define movosc_rel_oscillator_SZ_W 0
+int movosc_rel_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int movosc_rel_residual_checkout(void);
+void movosc_rel_residual_release(int mem);
+void movosc_rel_residual_incref(void);
+void movosc_rel_residual_decref(void);
+casadi_int movosc_rel_residual_n_in(void);
+casadi_int movosc_rel_residual_n_out(void);
+casadi_real movosc_rel_residual_default_in(casadi_int i);
+const char* movosc_rel_residual_name_in(casadi_int i);
+const char* movosc_rel_residual_name_out(casadi_int i);
+const casadi_int* movosc_rel_residual_sparsity_in(casadi_int i);
+const casadi_int* movosc_rel_residual_sparsity_out(casadi_int i);
+int movosc_rel_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int movosc_rel_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define movosc_rel_residual_SZ_ARG 20
+#define movosc_rel_residual_SZ_RES 2
+#define movosc_rel_residual_SZ_IW 0
+#define movosc_rel_residual_SZ_W 0
+int movosc_rel_residual_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int movosc_rel_residual_jacobian_checkout(void);
+void movosc_rel_residual_jacobian_release(int mem);
+void movosc_rel_residual_jacobian_incref(void);
+void movosc_rel_residual_jacobian_decref(void);
+casadi_int movosc_rel_residual_jacobian_n_in(void);
+casadi_int movosc_rel_residual_jacobian_n_out(void);
+casadi_real movosc_rel_residual_jacobian_default_in(casadi_int i);
+const char* movosc_rel_residual_jacobian_name_in(casadi_int i);
+const char* movosc_rel_residual_jacobian_name_out(casadi_int i);
+const casadi_int* movosc_rel_residual_jacobian_sparsity_in(casadi_int i);
+const casadi_int* movosc_rel_residual_jacobian_sparsity_out(casadi_int i);
+int movosc_rel_residual_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int movosc_rel_residual_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define movosc_rel_residual_jacobian_SZ_ARG 20
+#define movosc_rel_residual_jacobian_SZ_RES 12
+#define movosc_rel_residual_jacobian_SZ_IW 0
+#define movosc_rel_residual_jacobian_SZ_W 0
 int movosc_gamma(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int movosc_gamma_checkout(void);
 void movosc_gamma_release(int mem);

@@ -21,7 +21,7 @@ import sympy as sp
 from . import absolute, relative, transformation
 from .beam import sine_mode_properties, sine_point_values, window
 from .to_casadi import Converter, one_sided_heaviside
-from .wheel import z
+from .wheel import at_point, z
 
 PREFIX = "movosc_"
 SYMBOLIC_DIR = Path(__file__).resolve().parent
@@ -43,7 +43,16 @@ INPUTS: dict[str, tuple[str, str]] = {
     "EJ": ("N m^2", "beam bending stiffness E_b J_b"),
     "zeta_b": ("-", "beam modal damping ratio (all modes)"),
     "g": ("m/s^2", "acceleration of gravity"),
+    "q_v": ("kg^1/2 m", "normalised oscillator coordinate sqrt(m_v) u (absolute or relative)"),
+    "qd_v": ("kg^1/2 m/s", "its time derivative"),
+    "qdd_v": ("kg^1/2 m/s^2", "its second time derivative"),
+    "q_k": ("kg^1/2 m", "modal coordinate of beam mode k"),
+    "qd_k": ("kg^1/2 m/s", "its time derivative"),
+    "qdd_k": ("kg^1/2 m/s^2", "its second time derivative"),
+    "delta_0": ("1/m", "value of delta(z) at the oscillator (0 to drop the impulse; a Gaussian, Eq. 51)"),
+    "delta_l": ("1/m", "value of delta(z - l_b) at the oscillator"),
 }
+STATE = ("q_v", "q_k", "qd_v", "qd_k", "qdd_v", "qdd_k")
 UNITS = {"k": "1/s^2", "c": "1/s", "m": "-"}
 
 
@@ -55,6 +64,30 @@ class Kernel:
     outputs: dict[str, sp.Expr]
     units: dict[str, str]
     meaning: dict[str, str]
+    jacobian: bool = False   # export d(outputs)/d(state) instead of the outputs
+
+
+def _residual_kernels(tag: str, el, common: list[str]) -> list[Kernel]:
+    """Element residual rows (Eqs. 23 / 47 for one oscillator and one trial mode) and their Jacobian."""
+    from .wheel import D0, D1, q_k
+
+    names = {**dict(zip(el.osc.symbols, ("q_v", "qd_v", "qdd_v"))), **dict(zip(q_k.symbols, ("q_k", "qd_k", "qdd_k"))),
+             D0: "delta_0", D1: "delta_l"}
+    ren = {s: sp.Symbol(n) for s, n in names.items()}
+    rows = {"r_v": at_point(el.residual_v.xreplace(ren)), "r_b": at_point(el.residual_b.xreplace(ren))}
+    inputs = ["j", "k", *common, *STATE, "delta_0", "delta_l"]
+    unit = {"r_v": "kg^1/2 m/s^2", "r_b": "kg^1/2 m/s^2"}
+    mean = {"r_v": "oscillator-row residual (normalised) with beam mode k as the only mode",
+            "r_b": "this oscillator's share of the residual of beam row j (its modal force, Eq. 5, on the left)"}
+    jac_units = {f"d{r}_d{x}": f"{unit[r]} per [{INPUTS[x][0]}]" for r in rows for x in STATE}
+    jac_mean = {f"d{r}_d{x}": f"d {r} / d {x}" for r in rows for x in STATE}
+    return [
+        Kernel(f"{tag}_residual", f"Element residual of the {el.formulation} formulation: the rows of one oscillator "
+               "coupled to trial mode k (test mode j for the beam row); zero on a solution.", inputs, rows, unit, mean),
+        Kernel(f"{tag}_residual_jacobian", f"Jacobian of {PREFIX}{tag}_residual with respect to the state "
+               f"({', '.join(STATE)}): the element's stiffness, damping and mass entries as CasADi derivatives.",
+               inputs, rows, jac_units, jac_mean, jacobian=True),
+    ]
 
 
 def _block_meaning(name: str, formulation: str) -> tuple[str, str]:
@@ -160,6 +193,7 @@ def kernels() -> list[Kernel]:
             f"{tag}_oscillator", f"Oscillator-only entries ({el.formulation}): own diagonal, load, force coefficients.",
             common, {n: own[n] for n in sorted(own)}, units, meaning,
         ))
+        out += _residual_kernels(tag, el, common)
     gunits = {"gamma_vb": "-", "dgamma_vb": "1/s", "ddgamma_vb": "1/s^2", "ddgamma_vb_d0": "m/s^2",
               "ddgamma_vb_dl": "m/s^2", "offset_v": "kg^1/2 m"}
     gmean = {"gamma_vb": "Gamma entry, oscillator row x beam mode k (A.4a)", "dgamma_vb": "dGamma/dt entry (A.6a)",
@@ -197,9 +231,13 @@ def _casadi_function(kernel: Kernel) -> ca.Function:
         if missing:
             raise KeyError(f"{kernel.name}.{name}: symbols {missing} are not inputs")
         outs.append(conv(e))
+    out_names = list(kernel.outputs)
+    if kernel.jacobian:
+        outs = [ca.jacobian(o, inputs[x]) for o in outs for x in STATE]
+        out_names = list(kernel.units)
     outs = ca.cse(outs)
     return ca.Function(PREFIX + kernel.name, [inputs[n] for n in kernel.inputs], outs,
-                       kernel.inputs, list(kernel.outputs))
+                       kernel.inputs, out_names)
 
 
 def _latex(expr: sp.Expr) -> str:
@@ -226,6 +264,9 @@ def derived_markdown(ks: list[Kernel]) -> str:
              "delta parts (`_d0`, `_dl`) multiply delta(z) and delta(z - l_b).", ""]
     for kern in ks:
         lines += [f"## `{PREFIX}{kern.name}`", "", kern.doc, ""]
+        if kern.jacobian:
+            lines += ["(Derivatives of the residual above, taken by CasADi.)", ""]
+            continue
         for name, expr in kern.outputs.items():
             lines.append(f"- `{name}` [{kern.units[name]}] — {kern.meaning[name]}:  $${_latex(expr)}$$")
         lines.append("")
@@ -252,7 +293,8 @@ def write(outdir: Path) -> dict:
         catalog.append({
             "name": fun.name(), "doc": kern.doc,
             "inputs": [{"name": n, "shape": [1, 1], "unit": INPUTS[n][0], "meaning": INPUTS[n][1]} for n in kern.inputs],
-            "outputs": [{"name": n, "shape": [1, 1], "unit": kern.units[n], "meaning": kern.meaning[n]} for n in kern.outputs],
+            "outputs": [{"name": n, "shape": [1, 1], "unit": kern.units[n], "meaning": kern.meaning[n]}
+                        for n in fun.name_out()],
         })
     gen = ca.CodeGenerator("movosc_kernels.c", {"with_header": True})
     for fun in functions:

@@ -129,3 +129,29 @@ def test_catalog_documents_every_input_and_output():
             assert p["unit"] and p["meaning"] and p["shape"] == [1, 1]
         assert entry["name"].startswith("movosc_")
     json.dumps(cat)
+
+
+@pytest.mark.parametrize("tag", ["abs", "rel"])
+def test_residual_jacobian_equals_the_element_blocks(tag):
+    """CasADi's derivative of the element residual equals the SymPy-extracted blocks (two routes)."""
+    jac = generated.load(f"movosc_{tag}_residual_jacobian")
+    res = generated.load(f"movosc_{tag}_residual")
+    el = generated.load(f"movosc_{tag}_element")
+    kin = dict(j=2, k=3, z=11.0, zd=-24.0, zdd=0.7, side=0, **PARAMS)
+    d0, dl = 0.37, 0.11
+    state = dict(q_v=0.3, q_k=-0.2, qd_v=0.05, qd_k=0.4, qdd_v=-1.2, qdd_k=0.9)
+    J = jac(**kin, **state, delta_0=d0, delta_l=dl)
+    E = el(**kin)
+    for mat, order in (("k", ""), ("c", "d"), ("m", "dd")):
+        for row in ("v", "b"):
+            for col, x in (("v", f"q{order}_v"), ("b", f"q{order}_k")):
+                name = f"{mat}_{row}{col}"
+                want = float(E[name])
+                for tag_d, dval in (("d0", d0), ("dl", dl)):
+                    if f"{name}_{tag_d}" in el.name_out():
+                        want += float(E[f"{name}_{tag_d}"]) * dval
+                assert float(J[f"dr_{row}_d{x}"]) == pytest.approx(want, rel=1e-12, abs=1e-14), (name, x)
+    # residual is linear: r = J x - p
+    r = res(**kin, **state, delta_0=d0, delta_l=dl)
+    lin = sum(float(J[f"dr_b_d{x}"]) * v for x, v in state.items())
+    assert float(r["r_b"]) == pytest.approx(lin - float(E["p_b"]), rel=1e-12)
