@@ -73,4 +73,30 @@ def paper_matrices(n_b: int, n_v: int, flip_L: bool = False) -> dict[str, sp.Mat
     tc = sp.BlockMatrix([[Mv.inv() * Cv, Mi * tCvb], [sp.zeros(n_b, n_v), Xi_b + Phi * tCvb]]).as_explicit()
     tk = sp.BlockMatrix([[Mv.inv() * Kv, Mi * tKvb], [sp.zeros(n_b, n_v), Om2 + Phi * Xv * tKvb]]).as_explicit()
     tp = sp.BlockMatrix([[Mh * sv * g], [pb]]).as_explicit()
-    return {"abs": {"m": m, "c": c, "k": k, "p": p}, "rel": {"m": tm, "c": tc, "k": tk, "p": tp}}
+    # un-normalised systems, Eqs. 21-22 and 45-46
+    Ma = sp.BlockMatrix([[Mv, sp.zeros(n_v, n_b)], [sp.zeros(n_b, n_v), sp.eye(n_b)]]).as_explicit()
+    Ca = sp.BlockMatrix([[Cv, -Cvb], [-Cvb.T, Xi_b + dCb]]).as_explicit()
+    Ka = sp.BlockMatrix([[Kv, -Kvb - Lvb], [-Kvb.T, Om2 + dKb]]).as_explicit()
+    Mr = sp.BlockMatrix([[Mv, tMvb], [tMvb.T, sp.eye(n_b) + Phi * tMvb]]).as_explicit()
+    Cr = sp.BlockMatrix([[Cv, tCvb], [sp.zeros(n_b, n_v), Xi_b + Phi * tCvb]]).as_explicit()
+    Kr = sp.BlockMatrix([[Kv, tKvb], [sp.zeros(n_b, n_v), Om2 + Phi * Xv * tKvb]]).as_explicit()
+    pr = sp.BlockMatrix([[Mv * sv * g], [pb]]).as_explicit()
+    return {"abs": {"m": m, "c": c, "k": k, "p": p}, "rel": {"m": tm, "c": tc, "k": tk, "p": tp},
+            "abs_phys": {"m": Ma, "c": Ca, "k": Ka, "p": p}, "rel_phys": {"m": Mr, "c": Cr, "k": Kr, "p": pr},
+            "vectors": {"a": Xv * Phi.T, "b": Xv * Zd * dPhi.T}}
+
+
+def force_absolute_eq18(i: int, n_b: int) -> tuple[sp.Expr, dict]:
+    """Eq. 18 for oscillator i with absolute coordinate u and modal states q, qd (normalised: u = q_v / sqrt(m))."""
+    s = symbols(n_b, i)
+    m, c, k, X, zd = s[f"m{i}"], s[f"c{i}"], s[f"k{i}"], s[f"X{i}"], s[f"zd{i}"]
+    qv, qvd = sp.symbols("qv qvd")
+    q = [sp.Symbol(f"q{a}") for a in range(1, n_b + 1)]
+    qd = [sp.Symbol(f"qd{a}") for a in range(1, n_b + 1)]
+    a = [X * sp.Symbol(f"phi_{n}_{i}") for n in range(1, n_b + 1)]
+    b = [X * zd * sp.Symbol(f"dphi_{n}_{i}") for n in range(1, n_b + 1)]
+    g = sp.Symbol("g", positive=True)
+    u, ud = qv / sp.sqrt(m), qvd / sp.sqrt(m)
+    f = m * g + k * (u - sum(x * y for x, y in zip(a, q))) + c * (ud - sum(x * y for x, y in zip(a, qd))
+                                                              - sum(x * y for x, y in zip(b, q)))
+    return f, {"qv": qv, "qvd": qvd, "q": q, "qd": qd}

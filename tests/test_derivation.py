@@ -66,6 +66,38 @@ def test_derived_matrices_equal_the_papers_equations(derived, paper, form, name)
     _assert_same(derived[form][name], paper[form][name], f"{form}.{name}")
 
 
+@pytest.mark.parametrize("form", ["abs", "rel"])
+@pytest.mark.parametrize("name", ["m", "c", "k", "p"])
+def test_unnormalised_matrices_equal_eqs_22_and_46(derived, paper, form, name):
+    """D m D with D = Diag(M_v^1/2, I) gives Eqs. 21-22 / 45-46 (and D p the un-normalised load)."""
+    D = sp.diag(*[sp.sqrt(sp.Symbol(f"m_{i}", positive=True)) for i in range(1, N_V + 1)], *[1] * N_B)
+    mat = D * derived[form][name] if name == "p" else D * derived[form][name] * D
+    ref = paper[f"{form}_phys"][name]
+    _assert_same(mat.applyfunc(sp.expand), ref, f"{form}_phys.{name}")
+
+
+def test_interaction_force_equals_eq_18():
+    """The derived force coefficients of the absolute formulation rebuild Eq. 18 (with Eq. 13's a, b)."""
+    from paper_matrices import force_absolute_eq18
+    from movosc.symbolic.system import instance
+
+    el = absolute.derive()
+    coef = el.force_coefficients()
+    typed, st = force_absolute_eq18(1, N_B)
+    rebuilt = instance(coef["f_0"], 1, None, None) + instance(coef["fk_v"], 1, None, None) * st["qv"] \
+        + instance(coef["fc_v"], 1, None, None) * st["qvd"]
+    for n in range(1, N_B + 1):
+        rebuilt += instance(coef["fk_b"], 1, None, n) * st["q"][n - 1] + instance(coef["fc_b"], 1, None, n) * st["qd"][n - 1]
+    assert _reduce_windows(rebuilt - typed, N_V) == 0
+
+
+def test_relative_force_of_eq_42_equals_the_spring_force_on_solutions():
+    """Eq. 42 (used in the beam rows) minus Eq. 29 is exactly the oscillator equation (36), divided out."""
+    el = relative.derive()
+    diff = sp.expand(el.force - el.force_output + sp.sqrt(sp.Symbol("m_v", positive=True)) * el.residual_v)
+    assert diff == 0
+
+
 def test_comparison_catches_a_planted_sign_error(derived):
     """The check above can fail: flipping the sign of L_vb (the extracted Eq. 24b) is detected."""
     wrong = paper_matrices(N_B, N_V, flip_L=True)["abs"]["k"]
