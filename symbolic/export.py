@@ -125,75 +125,69 @@ def _force_meaning(name: str) -> tuple[str, str]:
     return unit, what
 
 
+def _describe(names, blocks: dict, formulation: str) -> tuple[dict[str, str], dict[str, str]]:
+    """Units and meanings of element-block, force-coefficient and output-force names."""
+    units, meaning = {}, {}
+    for n in names:
+        u, w = _block_meaning(n, formulation) if n in blocks else _force_meaning(n)
+        if n.startswith("o_"):
+            w = "output force (Eq. 50 / 29): " + w
+        units[n], meaning[n] = u, w
+    return units, meaning
+
+
+def _beam_kernels() -> list[Kernel]:
+    j = sp.Symbol("j", integer=True, positive=True)
+    return [
+        Kernel("beam_mode", "Modal properties of the simply supported beam's mode j (Eqs. 6, 12; sine modes).",
+               ["j", "l_b", "rhoA", "EJ", "zeta_b", "g"], sine_mode_properties(j),
+               {"omega2": "1/s^2", "xi": "1/s", "p_static": "kg^1/2 m/s^2", "dphi0": "kg^-1/2/m", "dphil": "kg^-1/2/m"},
+               {"omega2": "squared circular frequency omega_j^2 (Eq. 6d)",
+                "xi": "modal damping 2 zeta_b omega_j (Eq. 6b)",
+                "p_static": "modal self-weight load of rho_b A_b g (Eq. 6c)",
+                "dphi0": "mode slope at z = 0 (Eq. 12)", "dphil": "mode slope at z = l_b (Eq. 12)"}),
+        Kernel("mode_shape", "Sine mode j and its first two z-derivatives at z, not windowed (Eqs. 4b, 12, 38).",
+               ["j", "z", "l_b", "rhoA"], sine_point_values(j, z[0]),
+               {"phi": "kg^-1/2", "dphi": "kg^-1/2/m", "ddphi": "kg^-1/2/m^2"},
+               {"phi": "phi_j(z)", "dphi": "phi_j'(z)", "ddphi": "phi_j''(z)"}),
+    ]
+
+
+def _formulation_kernels(tag: str, el, eqs: str, common: list[str]) -> list[Kernel]:
+    """Element, per-mode coupling, oscillator-only and residual kernels of one formulation."""
+    blocks = el.blocks
+    forces = el.mode_coupling()                       # raises unless beam rows factor as -P_j x force
+    spring = {f"o_{n}": v for n, v in el.force_coefficients(el.force_output).items()}
+    column = lambda d: {n: v for n, v in d.items() if n.removeprefix("o_").split("_")[1] == "b"}  # noqa: E731
+    own = lambda d: {n: v for n, v in d.items() if n.removeprefix("o_").split("_")[1] in ("v", "0")}  # noqa: E731
+
+    units, meaning = _describe(blocks, blocks, el.formulation)
+    element = Kernel(f"{tag}_element", f"One oscillator's contribution to the normalised {el.formulation} matrices, "
+                     f"modes (j, k) ({eqs}); delta parts separate.", ["j", "k", *common], blocks, units, meaning)
+
+    coupling = {"P": window(z[0]) * sp.Symbol("phi_k"), **{n: v for n, v in blocks.items() if n.split("_")[1] == "vb"},
+                **column(forces), **column(spring)}
+    units, meaning = _describe([n for n in coupling if n != "P"], blocks, el.formulation)
+    units["P"] = "kg^-1/2"
+    meaning["P"] = "projection weight chi_b(z) phi_k(z) of a point force on mode k (Eq. 5); also u_w = P q_k"
+    per_mode = Kernel(f"{tag}_coupling", f"Per-mode coupling of one oscillator ({el.formulation}): oscillator-row "
+                      "entries of column k and force coefficients; every beam-row block equals -P_j x the force "
+                      "coefficient (rank <= 3).", ["k", *common], dict(sorted(coupling.items())), units, meaning)
+
+    scalars = {**{n: v for n, v in blocks.items() if n.split("_")[1] == "vv" or n == "p_v"}, **own(forces), **own(spring)}
+    units, meaning = _describe(scalars, blocks, el.formulation)
+    oscillator = Kernel(f"{tag}_oscillator", f"Oscillator-only entries ({el.formulation}): own diagonal, load, "
+                        "force coefficients.", common, dict(sorted(scalars.items())), units, meaning)
+    return [element, per_mode, oscillator, *_residual_kernels(tag, el, common)]
+
+
 def kernels() -> list[Kernel]:
     """Every exported kernel, derived afresh."""
-    abs_el, rel_el = absolute.derive(), relative.derive()
-    gam = transformation.derive()
     common = ["z", "zd", "zdd", "side", "m_v", "c_v", "k_v", "l_b", "rhoA", "g"]
-    out: list[Kernel] = []
-
-    props = sine_mode_properties(sp.Symbol("j", integer=True, positive=True))
-    out.append(Kernel(
-        "beam_mode", "Modal properties of the simply supported beam's mode j (Eqs. 6, 12; sine modes).",
-        ["j", "l_b", "rhoA", "EJ", "zeta_b", "g"], props,
-        {"omega2": "1/s^2", "xi": "1/s", "p_static": "kg^1/2 m/s^2", "dphi0": "kg^-1/2/m", "dphil": "kg^-1/2/m"},
-        {"omega2": "squared circular frequency omega_j^2 (Eq. 6d)", "xi": "modal damping 2 zeta_b omega_j (Eq. 6b)",
-         "p_static": "modal self-weight load of rho_b A_b g (Eq. 6c)", "dphi0": "mode slope at z = 0 (Eq. 12)",
-         "dphil": "mode slope at z = l_b (Eq. 12)"},
-    ))
-    pv = sine_point_values(sp.Symbol("j", integer=True, positive=True), z[0])
-    out.append(Kernel(
-        "mode_shape", "Sine mode j and its first two z-derivatives at z, not windowed (Eqs. 4b, 12, 38).",
-        ["j", "z", "l_b", "rhoA"], pv,
-        {"phi": "kg^-1/2", "dphi": "kg^-1/2/m", "ddphi": "kg^-1/2/m^2"},
-        {"phi": "phi_j(z)", "dphi": "phi_j'(z)", "ddphi": "phi_j''(z)"},
-    ))
-    for tag, el, eqs in (("abs", abs_el, "Eqs. 23-24"), ("rel", rel_el, "Eqs. 47-48")):
-        blocks = el.blocks
-        meaning = {n: _block_meaning(n, el.formulation) for n in blocks}
-        out.append(Kernel(
-            f"{tag}_element",
-            f"One oscillator's contribution to the normalised {el.formulation} matrices, "
-            f"modes (j, k) ({eqs}); delta parts separate.",
-            ["j", "k", *common], blocks, {n: u for n, (u, _) in meaning.items()},
-            {n: w for n, (_, w) in meaning.items()},
-        ))
-        forces = el.mode_coupling()
-        outputs = {n: v for n, v in forces.items() if n.split("_")[1] == "b"}
-        coupling = {"P": window(z[0]) * sp.Symbol("phi_k")}
-        coupling.update({n: blocks[n] for n in blocks if n.split("_")[1] == "vb"})
-        coupling.update(outputs)
-        spring = el.force_coefficients(el.force_output)
-        coupling.update({f"o_{n}": v for n, v in spring.items() if n.split("_")[1] == "b"})
-        units = {"P": "kg^-1/2"}
-        meaning = {"P": "projection weight chi_b(z) phi_k(z) of a point force on mode k (Eq. 5); also u_w = P q_k"}
-        for n in coupling:
-            if n == "P":
-                continue
-            u, w = _block_meaning(n, el.formulation) if n in blocks else _force_meaning(n)
-            if n.startswith("o_"):
-                w = "output force (Eq. 50 / 29): " + w
-            units[n], meaning[n] = u, w
-        out.append(Kernel(
-            f"{tag}_coupling",
-            f"Per-mode coupling of one oscillator ({el.formulation}): oscillator-row entries of column k and "
-            "force coefficients; every beam-row block equals -P_j x the force coefficient (rank <= 3).",
-            ["k", *common], {n: coupling[n] for n in sorted(coupling)}, units, meaning,
-        ))
-        own = {n: blocks[n] for n in blocks if n.split("_")[1] == "vv" or n == "p_v"}
-        own.update({n: v for n, v in forces.items() if n.split("_")[1] in ("v", "0") or n == "f_0"})
-        own.update({f"o_{n}": v for n, v in spring.items() if n.split("_")[1] in ("v", "0") or n == "f_0"})
-        units, meaning = {}, {}
-        for n in own:
-            u, w = _block_meaning(n, el.formulation) if n in blocks else _force_meaning(n)
-            if n.startswith("o_"):
-                w = "output force (Eq. 50 / 29): " + w
-            units[n], meaning[n] = u, w
-        out.append(Kernel(
-            f"{tag}_oscillator", f"Oscillator-only entries ({el.formulation}): own diagonal, load, force coefficients.",
-            common, {n: own[n] for n in sorted(own)}, units, meaning,
-        ))
-        out += _residual_kernels(tag, el, common)
+    out = _beam_kernels()
+    out += _formulation_kernels("abs", absolute.derive(), "Eqs. 23-24", common)
+    out += _formulation_kernels("rel", relative.derive(), "Eqs. 47-48", common)
+    gam = transformation.derive()
     gunits = {"gamma_vb": "-", "dgamma_vb": "1/s", "ddgamma_vb": "1/s^2", "ddgamma_vb_d0": "m/s^2",
               "ddgamma_vb_dl": "m/s^2", "offset_v": "kg^1/2 m"}
     gmean = {"gamma_vb": "Gamma entry, oscillator row x beam mode k (A.4a)", "dgamma_vb": "dGamma/dt entry (A.6a)",
