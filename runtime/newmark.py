@@ -42,6 +42,20 @@ def gaussian(x: np.ndarray, sigma: float) -> np.ndarray:
     return np.exp(-0.5 * (x / sigma) ** 2) / (math.sqrt(2 * math.pi) * sigma)
 
 
+def snap_to_supports(z: np.ndarray, length: float, rel_tol: float = 1e-12) -> np.ndarray:
+    """Positions within round-off of a support set exactly onto it (z = 0 or z = l_b).
+
+    A crossing node evaluates z(t*) in floating point (e.g. 27.499999999999996 for l_b = 27.5),
+    and then the one-sided limits chosen by `side` would be silently ignored, because chi_b of a
+    point just inside the span is 1 on both sides. rel_tol x l_b is far below any node spacing.
+    """
+    z = np.array(z, dtype=float, copy=True)
+    tol = rel_tol * length
+    z[np.abs(z) <= tol] = 0.0
+    z[np.abs(z - length) <= tol] = length
+    return z
+
+
 class Kinematics:
     """z, z', z'' of every oscillator at time t, and the delta values for the chosen impulses."""
 
@@ -54,7 +68,7 @@ class Kinematics:
         self.zeros = np.zeros(system.n_v)
 
     def at(self, t: float):
-        z = np.array([law.z(t, self.length) for law in self.laws], dtype=float)
+        z = snap_to_supports([law.z(t, self.length) for law in self.laws], self.length)
         zd = np.array([law.zd(t) for law in self.laws], dtype=float)
         zdd = np.array([law.acceleration for law in self.laws], dtype=float)
         return z, zd, zdd

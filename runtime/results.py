@@ -19,7 +19,7 @@ import numpy as np
 
 from .assembly import System
 from .model import Scenario
-from .newmark import Trajectory
+from .newmark import Trajectory, snap_to_supports
 
 
 @dataclass
@@ -72,7 +72,7 @@ class Result:
     def _kinematics(self, t: np.ndarray):
         laws = [o.law for o in self.scenario.oscillators]
         L = self.scenario.beam.length
-        z = np.array([law.z(t, L) for law in laws])
+        z = snap_to_supports(np.array([law.z(t, L) for law in laws]), L)
         zd = np.array([law.zd(t) for law in laws])
         zdd = np.array([law.zdd(t) for law in laws])
         return z, zd, zdd
