@@ -7,6 +7,7 @@ import warnings
 
 from . import grid as grid_mod
 from .assembly import System
+from .impulses import check_gaussian
 from .model import FORMULATIONS, IMPULSES, Scenario
 from .newmark import integrate
 from .results import Result
@@ -32,6 +33,8 @@ def simulate(scenario: Scenario, formulation: str = "absolute", impulses: str = 
     a = scenario.analysis
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ScenarioWarning)
+        if sigma_m is not None:
+            check_gaussian(scenario, sigma_m, scenario.dt)  # Eq. D.5 and the start margin (Section 4d)
         system = System(scenario, formulation)
         g = grid_mod.build(a.t_start, a.t_end, scenario.dt, scenario.crossings())
         bar = None
