@@ -27,6 +27,9 @@ check-generated: venv  ## fail if regenerating would change generated/
 	@tmp=$$(mktemp -d) && $(BIN)/python -m movosc.symbolic.export $$tmp >/dev/null && \
 	  diff -r -q generated $$tmp -x __pycache__ && rm -rf $$tmp && echo "generated/ is fresh"
 
+paper: venv  ## the paper's Section 5 study (six variants, Figs. 4-6, REPORT.md) into out/paper
+	$(BIN)/movosc paper --out $(OUT)/paper
+
 bench: venv  ## speed and scaling benchmarks (not part of make test)
 	$(BIN)/python -m benchmarks.run --out $(OUT)/bench
 
