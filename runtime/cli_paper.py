@@ -35,9 +35,11 @@ def run(args: argparse.Namespace) -> int:
     print("peaks (max midspan deflection; force extremes):")
     for r in peak_rows(study):
         p = r["peaks"]
-        forces = "  ".join(f"f_{i}: {1e-3 * p[f'f_{i}']['min']['value']:.2f}..{1e-3 * p[f'f_{i}']['max']['value']:.2f} kN"
-                           for i in range(1, study.reference.n_v + 1))
-        print(f"  {r['variant']:<22} {1e3 * p['u_mid_max']['value']:.4f} mm at {p['u_mid_max']['t']:.4f} s   {forces}")
+        ranges = [(1e-3 * p[f"f_{i}"]["min"]["value"], 1e-3 * p[f"f_{i}"]["max"]["value"])
+                  for i in range(1, study.reference.n_v + 1)]
+        forces = "  ".join(f"f_{i}: {lo:.2f}..{hi:.2f} kN" for i, (lo, hi) in enumerate(ranges, 1))
+        u = p["u_mid_max"]
+        print(f"  {r['variant']:<22} {1e3 * u['value']:.4f} mm at {u['t']:.4f} s   {forces}")
     print(f"wrote into {out}/:")
     for var in study.variants:
         print(f"  {var.name + '/':<23} history.csv (t [s], u_mid [m], f_i [N]), summary.json (peaks, run info)")
