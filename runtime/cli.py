@@ -1,7 +1,8 @@
 """The `movosc` command line. Each subcommand lives in its own module with `add_parser(sub)`.
 
 Errors in the scenario or the options are printed as one line (no traceback) with exit status 2;
-a failed integration exits with status 3.
+a failed integration exits with status 3; stale or altered generated code (StaleArtifactsError)
+exits with status 4.
 """
 
 from __future__ import annotations
@@ -64,8 +65,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"movosc: error: {exc}", file=sys.stderr)
         return 2
     except Exception as exc:  # an integration failure is reported, not dumped
+        from ..generated import StaleArtifactsError
         from .newmark import SimulationError
 
+        if isinstance(exc, StaleArtifactsError):
+            print(f"movosc: error: {exc}", file=sys.stderr)
+            return 4
         if isinstance(exc, SimulationError):
             print(f"movosc: simulation failed: {exc}", file=sys.stderr)
             return 3

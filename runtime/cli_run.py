@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
+import copy
 
-from .model import FORMULATIONS, IMPULSES, Scenario
+from .model import FORMULATIONS, IMPULSES, Scenario, load_toml
+from .validation import ScenarioError, number, renamed
 
 
 def add_parser(sub) -> None:
@@ -28,30 +29,36 @@ def add_parser(sub) -> None:
     p.set_defaults(handler=run)
 
 
+# analysis settings the command line can override, and the option that sets each
+OPTIONS = {"modes": "--modes", "dt": "--dt", "t_start": "--t-start", "t_end": "--t-end"}
+
+
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
-    """The scenario file (or the paper's example) with the command-line overrides applied."""
-    scenario = Scenario.from_toml(args.scenario) if args.scenario else Scenario.paper_example()
-    changes = {}
-    if args.modes is not None:
-        changes["modes"] = args.modes
-    if args.dt is not None:
-        changes["dt"] = args.dt if args.dt == "auto" else _float("--dt", args.dt)
-    if args.t_start is not None:
-        changes["t_start"] = args.t_start
-    if args.t_end is not None:
-        changes["t_end"] = args.t_end
-    if changes:
-        scenario = dataclasses.replace(scenario, analysis=dataclasses.replace(scenario.analysis, **changes))
-    return scenario
+    """The scenario file (or the paper's example) with the command-line overrides applied.
+
+    The overrides go into the [analysis] table before the scenario is built, so they pass the
+    same validation as the file; errors and warnings name the option (--dt, --modes, ...).
+    """
+    from .paper import PAPER
+
+    data = load_toml(args.scenario) if args.scenario else copy.deepcopy(PAPER)
+    changes = {key: getattr(args, key) for key in OPTIONS if getattr(args, key) is not None}
+    if "dt" in changes:
+        changes["dt"] = _seconds(changes["dt"])
+    analysis = data.get("analysis", {}) if isinstance(data, dict) else None
+    if changes and isinstance(analysis, dict):
+        analysis = {k: val for k, val in analysis.items() if k != "dt_resolved"}  # recomputed from the new values
+        data = {**data, "analysis": {**analysis, **changes}}
+    with renamed({f"analysis.{key}": OPTIONS[key] for key in changes}):
+        return Scenario.from_dict(data)
 
 
-def _float(name: str, text: str) -> float:
-    from .validation import ScenarioError
-
+def _seconds(text: str) -> float | str:
+    """The --dt text as a number when it is one; anything else goes to the scenario check as written."""
     try:
         return float(text)
     except ValueError:
-        raise ScenarioError(name, text, "s", "must be a number of seconds or 'auto'") from None
+        return text
 
 
 def summary_table(result) -> str:
@@ -73,8 +80,14 @@ def run(args: argparse.Namespace) -> int:
     from .simulate import simulate
 
     scenario = scenario_from_args(args)
+    if args.sigma is not None:
+        number("--sigma", args.sigma, "-", positive=True)
     out = writable_dir(args.out)
-    result = simulate(scenario, args.formulation, args.impulses, args.sigma)
+    try:
+        result = simulate(scenario, args.formulation, args.impulses, args.sigma)
+    except ScenarioError as exc:
+        raise exc.renamed({"sigma": "--sigma", "formulation": "--formulation", "impulses": "--impulses"},
+                          in_text=False) from None
     paths = result.write(out, figures=not args.no_figures)
     label = args.formulation + (f", impulses {args.impulses}" if args.formulation == "relative" else "")
     print(f"{scenario.title or 'scenario'} — {label}; {scenario.n_modes} modes, "
