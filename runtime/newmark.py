@@ -122,9 +122,13 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
             left[i] = (v.copy(), a.copy())
             v, a = restart(i, x, v)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
+            bad = int(np.flatnonzero(~(np.isfinite(x) & np.isfinite(v)))[0])
+            what = f"oscillator {bad + 1}" if bad < system.n_v else f"beam mode {bad - system.n_v + 1}"
+            why = ("the initial state (Eq. 26 / 49) is not finite" if not np.all(np.isfinite(X[i - 1]))
+                   else f"the step from t = {t[i - 1]:.6g} s overflowed or met a singular system matrix")
             raise SimulationError(
-                f"the solution became non-finite at t = {t[i]:.6g} s (step {i} of {N - 1}); "
-                "reduce analysis.dt or check the oscillator and beam data")
+                f"the solution became non-finite at t = {t[i]:.6g} s (step {i} of {N - 1}, first the {what} "
+                f"coordinate): {why}; reduce analysis.dt or check the oscillator and beam data")
         X[i], V[i], A[i] = x, v, a
         if progress is not None:
             progress.update(1)
