@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -20,6 +21,7 @@ import numpy as np
 from .assembly import System
 from .model import Scenario
 from .newmark import Trajectory
+from .validation import ScenarioWarning
 
 
 @dataclass
@@ -32,6 +34,13 @@ class Result:
     trajectory: Trajectory
     engine: str = "reference"
     warnings: list[str] = field(default_factory=list)
+
+    def __post_init__(self):
+        # the scenario's own advice first, then the solver's, then contact loss (each once)
+        self.warnings = list(dict.fromkeys(self.scenario.advice() + list(self.warnings)))
+        for message in self._contact_loss_messages():
+            self.warnings.append(message)
+            warnings.warn(message, ScenarioWarning, stacklevel=3)
 
     # --- histories ---------------------------------------------------------------------------
     @property
@@ -151,6 +160,44 @@ class Result:
                                  "max": self._extreme(self.forces[:, i], "max", extra)}
         return out
 
+    @cached_property
+    def contact_loss(self) -> list[dict]:
+        """Oscillators whose interaction force becomes negative (the wheel would lift off).
+
+        The model assumes permanent contact (f_i may take either sign), so a negative f_i marks
+        where its results stop being physical. One entry per such oscillator: oscillator (1-based,
+        as in f_1), name (as in the scenario), t_first and z_first (first node with f_i < 0, left
+        limits at crossings included), f_min [N] and t_min [s]. Empty when contact is kept.
+        """
+        idx, fl = self.forces_left
+        length = self.scenario.beam.length
+        out = []
+        for i in range(self.n_v):
+            values, times = self.forces[:, i], self.t
+            if idx.size:
+                values, times = np.concatenate([values, fl[:, i]]), np.concatenate([times, self.t[idx]])
+            lifted = values < 0.0
+            if not lifted.any():
+                continue
+            k = int(np.argmin(values))
+            t_first = float(times[lifted].min())
+            out.append({"oscillator": i + 1, "name": self.scenario.name(i), "t_first": t_first,
+                        "z_first": float(self.scenario.oscillators[i].law.z(t_first, length)),
+                        "f_min": float(values[k]), "t_min": float(times[k])})
+        return out
+
+    def _contact_loss_messages(self) -> list[str]:
+        length = self.scenario.beam.length
+        out = []
+        for c in self.contact_loss:
+            where = "on the deck" if 0.0 <= c["z_first"] <= length else "off the deck, on rigid ground"
+            out.append(f"{c['name']} loses contact: its interaction force f_{c['oscillator']} becomes negative at "
+                       f"t = {c['t_first']:.6g} s (z = {c['z_first']:.4g} m, {where}) and reaches "
+                       f"{c['f_min']:.6g} N at t = {c['t_min']:.6g} s. The model keeps the wheel on the deck, "
+                       "so its results after that instant are not physical (the wheel would lift off); "
+                       "see contact_loss in summary.json")
+        return out
+
     def summary(self) -> dict:
         """Peaks with times, the static reference, oscillator extremes, and what produced them."""
         from .. import __version__, generated
@@ -170,6 +217,7 @@ class Result:
             "generated_manifest_sha256": hashlib.sha256(json.dumps(man, sort_keys=True).encode()).hexdigest(),
         }
         out["scenario"] = self.scenario.to_dict()
+        out["contact_loss"] = self.contact_loss
         out["warnings"] = list(self.warnings)
         return out
 
