@@ -32,8 +32,18 @@ class StaleArtifactsError(RuntimeError):
     """generated/ does not match its manifest, the symbolic sources, or the installed CasADi."""
 
 
+FIX = "run `make generate` (or reinstall movosc) to rebuild generated/"
+
+
 def manifest() -> dict:
-    return json.loads((HERE / "manifest.json").read_text())
+    """The generation record: source hash, tool versions, sha256 of every artifact."""
+    try:
+        man = json.loads((HERE / "manifest.json").read_text())
+        if not isinstance(man.get("files"), dict):
+            raise ValueError("no file list")
+        return man
+    except (OSError, ValueError) as exc:
+        raise StaleArtifactsError(f"generated/manifest.json is missing or malformed ({exc}); {FIX}") from None
 
 
 def catalog() -> list[dict]:
@@ -60,7 +70,7 @@ def describe(name: str) -> str:
 def symbolic_sources_hash(folder: Path = SYMBOLIC) -> str:
     """sha256 over the symbolic sources (the same digest the generator records)."""
     h = hashlib.sha256()
-    for path in sorted(folder.glob("*.py")) + [folder / "generated_init.py.txt"]:
+    for path in sorted(folder.glob("*.py")) + sorted(folder.glob("generated_init.py.txt")):
         h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
@@ -69,7 +79,7 @@ def symbolic_sources_hash(folder: Path = SYMBOLIC) -> str:
 def verify() -> dict:
     """Check the artifacts against the manifest; raise StaleArtifactsError with the remedy."""
     man = manifest()
-    fix = "run `make generate` (or reinstall movosc) to rebuild generated/"
+    fix = FIX
     if casadi.__version__ != man["casadi"]:
         raise StaleArtifactsError(
             f"generated/ was made with CasADi {man['casadi']} but CasADi {casadi.__version__} is installed; "
@@ -78,7 +88,7 @@ def verify() -> dict:
         path = HERE / fname
         if not path.exists() or hashlib.sha256(path.read_bytes()).hexdigest() != digest:
             raise StaleArtifactsError(f"generated/{fname} is missing or was altered after generation; {fix}")
-    if (SYMBOLIC / "export.py").exists() and symbolic_sources_hash() != man["source_sha256"]:
+    if SYMBOLIC.is_dir() and symbolic_sources_hash() != man["source_sha256"]:
         raise StaleArtifactsError(f"the symbolic sources changed since generated/ was made; {fix}")
     return man
 
@@ -86,8 +96,9 @@ def verify() -> dict:
 @lru_cache(maxsize=None)
 def load(name: str) -> casadi.Function:
     """The kernel `name` as a casadi.Function (after the manifest check)."""
-    verify()
-    path = HERE / f"{name}.casadi"
-    if not path.exists():
+    man = verify()
+    if f"{name}.casadi" not in man["files"]:
+        if (HERE / f"{name}.casadi").exists():
+            raise StaleArtifactsError(f"generated/{name}.casadi is not listed in the manifest; {FIX}")
         raise KeyError(f"no kernel {name!r}; available: {', '.join(names())}")
-    return casadi.Function.deserialize(path.read_text())
+    return casadi.Function.deserialize((HERE / f"{name}.casadi").read_text())
