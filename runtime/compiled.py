@@ -42,11 +42,11 @@ from .. import generated
 from . import native, slots, structured
 from .assembly import TAGS, System
 from .grid import TimeGrid
-from .newmark import Kinematics, SimulationError, Trajectory, gaussian
+from .newmark import Kinematics, SimulationError, Trajectory, gaussian, snap_to_supports
 
 CHUNKS = (1000, 100, 10, 1)   # mapaccum lengths compiled; a run of N nodes is a sum of these
 LANES = 8                     # oscillators advanced together by the free-vibration bank
-SLOT_FIELDS = ("z", "zd", "zdd", "m_v", "c_v", "k_v", "delta0", "deltal", "jump0", "jumpl",
+SLOT_FIELDS = ("z", "zd", "zdd", "zdd_r", "m_v", "c_v", "k_v", "delta0", "deltal", "jump0", "jumpl",
                "reset", "x0", "v0", "a0")
 PARAM_SCALARS = ("l_b", "rhoA", "g", "beta", "gamma")
 EMPTY = {"z": -1.0, "m_v": 1.0, "k_v": 1.0}   # an empty slot: a unit oscillator off the deck
@@ -188,8 +188,11 @@ def _split(state, n: int):
     return state[:n], state[n:2 * n], state[2 * n:]
 
 
-def _slot_args(slot: dict) -> dict:
-    return {k: slot[k] for k in ("z", "zd", "zdd", "m_v", "c_v", "k_v", "delta0", "deltal", "jump0", "jumpl")}
+def _slot_args(slot: dict, side: float) -> dict:
+    """The slot fields slot_terms takes; z'' is the one-sided limit of that side (newmark.Kinematics.at)."""
+    out = {k: slot[k] for k in ("z", "zd", "m_v", "c_v", "k_v", "delta0", "deltal", "jump0", "jumpl")}
+    out["zdd"] = slot["zdd"] if side < 0 else slot["zdd_r"]
+    return out
 
 
 def _solve_terms(T: dict, slots: _Slots, modal: dict, x_b, v_b, s_b_inv, r_v=None, r_b=None):
@@ -217,7 +220,7 @@ def _left(formulation: str, lay: Layout, looped: bool) -> ca.Function:
     a_c, a_k = gamma * h, beta * h * h
     s_b_inv = 1.0 / (1.0 + a_c * modal["xi"] + a_k * modal["omega2"])
     slots_ = _Slots(formulation, lay, looped)
-    T = slots_({**_slot_args(slot), "x_v": xp[:ns], "v_v": vp[:ns]},
+    T = slots_({**_slot_args(slot, -1.0), "x_v": xp[:ns], "v_v": vp[:ns]},
                {"side": -1.0, "x_b": xp[ns:], "v_b": vp[ns:], "s_b_inv": s_b_inv, "a_m": 1.0, "a_c": a_c, "a_k": a_k,
                 **{k: sc[k] for k in ("l_b", "rhoA", "g")}})
     a_v, a_b = _solve_terms(T, slots_, modal, xp[ns:], vp[ns:], s_b_inv)
@@ -239,7 +242,7 @@ def _restart(formulation: str, lay: Layout, looped: bool) -> ca.Function:
     ones = ca.DM.ones(lay.n_b)
     slots_ = _Slots(formulation, lay, looped)
     shared = {"side": +1.0, "s_b_inv": ones, "a_m": 1.0, "a_c": 0.0, "a_k": 0.0, **{k: sc[k] for k in ("l_b", "rhoA", "g")}}
-    terms = lambda v: slots_({**_slot_args(slot), "x_v": x[:ns], "v_v": v[:ns]},  # noqa: E731
+    terms = lambda v: slots_({**_slot_args(slot, +1.0), "x_v": x[:ns], "v_v": v[:ns]},  # noqa: E731
                              {**shared, "x_b": x[ns:], "v_b": v[ns:]})
     T = terms(v)
     if formulation == "relative":   # m dx' = -k_delta x / |z'| (EQUATIONS.md 4a), then right-limit terms again
@@ -392,10 +395,13 @@ def _inputs(system: System, grid: TimeGrid, plan: slots.SlotPlan, kin: Kinematic
         rows = slice(a, b + 1)
         o = s.oscillators[i]
         tt = t[rows]
-        z = o.law.z(tt, L)
+        z = snap_to_supports(o.law.z(tt, L), L)
         U[rows, col("z", sl)] = z
         U[rows, col("zd", sl)] = o.law.zd(tt)
-        U[rows, col("zdd", sl)] = o.law.acceleration
+        U[rows, col("zdd", sl)] = o.law.zdd(tt, -1.0)
+        U[rows, col("zdd_r", sl)] = o.law.zdd(tt, +1.0)
+        if a == 0 and 0 not in grid.events:   # node 0 without an event: the reference starts from right limits
+            U[0, col("zdd", sl)] = U[0, col("zdd_r", sl)]
         U[rows, col("m_v", sl)] = o.mass
         U[rows, col("c_v", sl)] = o.damping
         U[rows, col("k_v", sl)] = o.stiffness
@@ -461,12 +467,17 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
             if plan.first[i] <= node <= plan.last[i]:
                 vl[i], al[i] = Y[node, plan.slot[i]], Y[node, lay.n + plan.slot[i]]
         left[node] = (vl, al)
-    bad = ~(np.all(np.isfinite(Xo), axis=1) & np.all(np.isfinite(Vo), axis=1))
-    if bad.any():
-        i = int(np.argmax(bad))
+    finite = np.isfinite(Xo) & np.isfinite(Vo)
+    bad_rows = np.flatnonzero(~finite[1:].all(axis=1)) + 1
+    if bad_rows.size:   # the reference engine's message (newmark.integrate): when, which coordinate, why
+        i = int(bad_rows[0])
+        bad = int(np.flatnonzero(~finite[i])[0])
+        what = f"oscillator {bad + 1}" if bad < n_v else f"beam mode {bad - n_v + 1}"
+        why = ("the initial state (Eq. 26 / 49) is not finite" if not np.all(np.isfinite(Xo[i - 1]))
+               else f"the step from t = {t[i - 1]:.6g} s overflowed or met a singular system matrix")
         raise SimulationError(
-            f"the solution became non-finite at t = {t[i]:.6g} s (step {i} of {N - 1}); "
-            "reduce analysis.dt or check the oscillator and beam data")
+            f"the solution became non-finite at t = {t[i]:.6g} s (step {i} of {N - 1}, first the {what} "
+            f"coordinate): {why}; reduce analysis.dt or check the oscillator and beam data")
     return Trajectory(t, Xo, Vo, Ao, left)
 
 

@@ -42,6 +42,20 @@ def gaussian(x: np.ndarray, sigma: float) -> np.ndarray:
     return np.exp(-0.5 * (x / sigma) ** 2) / (math.sqrt(2 * math.pi) * sigma)
 
 
+def snap_to_supports(z: np.ndarray, length: float, rel_tol: float = 1e-12) -> np.ndarray:
+    """Positions within round-off of a support set exactly onto it (z = 0 or z = l_b).
+
+    A crossing node evaluates z(t*) in floating point (e.g. 27.499999999999996 for l_b = 27.5),
+    and then the one-sided limits chosen by `side` would be silently ignored, because chi_b of a
+    point just inside the span is 1 on both sides. rel_tol x l_b is far below any node spacing.
+    """
+    z = np.array(z, dtype=float, copy=True)
+    tol = rel_tol * length
+    z[np.abs(z) <= tol] = 0.0
+    z[np.abs(z - length) <= tol] = length
+    return z
+
+
 class Kinematics:
     """z, z', z'' of every oscillator at time t, and the delta values for the chosen impulses."""
 
@@ -53,10 +67,11 @@ class Kinematics:
         self.sigma = sigma
         self.zeros = np.zeros(system.n_v)
 
-    def at(self, t: float):
-        z = np.array([law.z(t, self.length) for law in self.laws], dtype=float)
+    def at(self, t: float, side: float = 1.0):
+        """Kinematics at t; z'' takes its one-sided limit at a stop/start instant."""
+        z = snap_to_supports([law.z(t, self.length) for law in self.laws], self.length)
         zd = np.array([law.zd(t) for law in self.laws], dtype=float)
-        zdd = np.array([law.acceleration for law in self.laws], dtype=float)
+        zdd = np.array([law.zdd(t, side) for law in self.laws], dtype=float)
         return z, zd, zdd
 
     def deltas(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -66,7 +81,7 @@ class Kinematics:
 
 
 def _matrices(system: System, kin: Kinematics, t: float, side: float):
-    z, zd, zdd = kin.at(t)
+    z, zd, zdd = kin.at(t, side)
     d0, dl = kin.deltas(z)
     sides = np.full(system.n_v, side)
     m, c, k, p = system.matrices(z, zd, zdd, sides, d0, dl)
@@ -100,7 +115,7 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
     x, v = system.initial_state(), np.zeros(n)
 
     def restart(i: int, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if jumps and i in grid.events:
+        if jumps and grid.events.get(i):
             v = v + velocity_jump(system, kin, t[i], x, grid.events[i])
         m, c, k, p = _matrices(system, kin, t[i], +1.0)
         return v, np.linalg.solve(m, p - c @ v - k @ x)
@@ -122,9 +137,13 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
             left[i] = (v.copy(), a.copy())
             v, a = restart(i, x, v)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
+            bad = int(np.flatnonzero(~(np.isfinite(x) & np.isfinite(v)))[0])
+            what = f"oscillator {bad + 1}" if bad < system.n_v else f"beam mode {bad - system.n_v + 1}"
+            why = ("the initial state (Eq. 26 / 49) is not finite" if not np.all(np.isfinite(X[i - 1]))
+                   else f"the step from t = {t[i - 1]:.6g} s overflowed or met a singular system matrix")
             raise SimulationError(
-                f"the solution became non-finite at t = {t[i]:.6g} s (step {i} of {N - 1}); "
-                "reduce analysis.dt or check the oscillator and beam data")
+                f"the solution became non-finite at t = {t[i]:.6g} s (step {i} of {N - 1}, first the {what} "
+                f"coordinate): {why}; reduce analysis.dt or check the oscillator and beam data")
         X[i], V[i], A[i] = x, v, a
         if progress is not None:
             progress.update(1)

@@ -20,6 +20,7 @@ import numpy as np
 
 from .grid import TimeGrid
 from .model import Scenario
+from .newmark import snap_to_supports
 
 #: With Gaussian impulses an oscillator is coupled while |z - z*| < GAUSS_REACH sigma. Beyond,
 #: exp(-GAUSS_REACH^2 / 2) = 2.6e-18 of the peak and a tail of erfc(GAUSS_REACH / sqrt 2) / 2 =
@@ -48,7 +49,7 @@ def active_nodes(scenario: Scenario, grid: TimeGrid, sigma_m: float | None = Non
     t = grid.t
     act = np.zeros((t.size, len(scenario.oscillators)), dtype=bool)
     for i, osc in enumerate(scenario.oscillators):
-        z = osc.law.z(t, L)
+        z = snap_to_supports(osc.law.z(t, L), L)
         a = (z >= 0.0) & (z <= L)
         if sigma_m is not None:
             reach = GAUSS_REACH * sigma_m
