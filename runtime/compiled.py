@@ -10,10 +10,10 @@ physics. What differs is how it is evaluated:
 * slots: the step couples n_s slots, not all n_v oscillators. A CasADi graph is static, so
   slots.plan decides before the run which oscillator sits in which slot at each node (an oscillator
   off the deck is uncoupled, chi_b = 0). A slot is loaded ("reset") at the step its occupant becomes
-  active. Oscillators that have left for good are advanced by a small elementwise "bank" Function
-  (free single-degree-of-freedom Newmark, LANES oscillators per call); before they become active
-  they rest in their initial state. So the cost per step grows with the oscillators on the deck,
-  not with the length of the train;
+  active and keeps it until the next occupant needs the slot; an oscillator displaced so is advanced
+  by a small elementwise "bank" Function (free single-degree-of-freedom Newmark, LANES oscillators
+  per call); before it becomes active it rests in its initial state. So the cost per step grows
+  with the oscillators on the deck, not with the length of the train;
 * events: every step evaluates the kernels with left limits (side = -1), as the reference does;
   at a crossing node a Function.conditional runs the restart branch: the exact-impulse velocity
   jump m dx' = -k_delta x / |z'| (EQUATIONS.md 4a) and the acceleration from the equation of
@@ -391,7 +391,7 @@ def _inputs(system: System, grid: TimeGrid, plan: slots.SlotPlan, kin: Kinematic
         U[:, lay.field(f)] = val
     L = s.beam.length
     for i in plan.occupants:
-        sl, a, b = int(plan.slot[i]), int(plan.first[i]), int(plan.last[i])
+        sl, a, b = int(plan.slot[i]), int(plan.first[i]), int(plan.hold[i])
         rows = slice(a, b + 1)
         o = s.oscillators[i]
         tt = t[rows]
@@ -453,7 +453,7 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
     for i in range(n_v):                                   # before its slot: at rest
         out[0][:, i], out[1][:, i], out[2][:, i] = xv0[i], 0.0, a_pre[i]
     for i in plan.occupants:
-        rows = slice(plan.first[i], plan.last[i] + 1)
+        rows = slice(plan.first[i], plan.hold[i] + 1)
         for arr, src in zip(out, (xs, vs, as_)):
             arr[rows, i] = src[rows, plan.slot[i]]
     _bank(lib, system, grid, plan, out, beta, gamma)
@@ -464,7 +464,7 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
         vl, al = Vo[node].copy(), Ao[node].copy()
         vl[n_v:], al[n_v:] = Y[node, n_s:lay.n], Y[node, lay.n + n_s:]
         for i in occupants:
-            if plan.first[i] <= node <= plan.last[i]:
+            if plan.first[i] <= node <= plan.hold[i]:
                 vl[i], al[i] = Y[node, plan.slot[i]], Y[node, lay.n + plan.slot[i]]
         left[node] = (vl, al)
     finite = np.isfinite(Xo) & np.isfinite(Vo)
@@ -485,7 +485,7 @@ def _bank(lib: native.Library, system: System, grid: TimeGrid, plan: slots.SlotP
           beta: float, gamma: float) -> None:
     """Advance every oscillator after its last active node as a free oscillator (in place in `out`)."""
     N = grid.t.size
-    leaving = sorted((i for i in plan.occupants if plan.last[i] < N - 1), key=lambda i: plan.last[i])
+    leaving = sorted((i for i in plan.occupants if plan.hold[i] < N - 1), key=lambda i: plan.hold[i])
     if not leaving:
         return
     osc = system.oscillator
@@ -493,12 +493,12 @@ def _bank(lib: native.Library, system: System, grid: TimeGrid, plan: slots.SlotP
     h[1:] = grid.t[1:] - grid.t[:-1]
     for g0 in range(0, len(leaving), LANES):
         group = leaving[g0:g0 + LANES]
-        start = plan.last[group[0]]
+        start = plan.hold[group[0]]
         par = np.zeros(8 * LANES + 2)
         par[0:LANES] = -1.0
         par[4 * LANES:5 * LANES] = 1.0   # unused lanes: a unit mass at rest
         for lane, i in enumerate(group):
-            b = plan.last[i]
+            b = plan.hold[i]
             vals = (b, out[0][b, i], out[1][b, i], out[2][b, i], osc["m_vv"][i], osc["c_vv"][i], osc["k_vv"][i],
                     osc["p_v"][i])
             for f, val in enumerate(vals):
@@ -507,7 +507,7 @@ def _bank(lib: native.Library, system: System, grid: TimeGrid, plan: slots.SlotP
         U = np.column_stack([h[start:], np.arange(start, N, dtype=float)])
         X, _ = _roll(lib, "movosc_bank_run", np.zeros(3 * LANES), U, par, 0)
         for lane, i in enumerate(group):
-            b = plan.last[i]
+            b = plan.hold[i]
             rows = slice(b + 1 - start, None)
             for f in range(3):
                 out[f][b + 1:, i] = X[rows, f * LANES + lane]

@@ -10,7 +10,8 @@ the compiler command and flags and the platform). On a hit, the library is loade
 run in the CasADi virtual machine and a one-line notice says so.
 
 Cache folder: the `cache_dir` argument, else $MOVOSC_CACHE_DIR, else $XDG_CACHE_HOME/movosc, else
-~/.cache/movosc. Compiler: $MOVOSC_CC, else $CC, else gcc or cc on the PATH ("none" disables).
+~/.cache/movosc; it keeps the MAX_ENTRIES most recently used builds (about 1 MB each). Compiler:
+$MOVOSC_CC, else $CC, else gcc or cc on the PATH ("none" disables compilation).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ import casadi as ca
 
 FLAGS = ("-O2", "-shared", "-fPIC")
 LIBRARY = "lib.so"
+MAX_ENTRIES = 64   # builds kept in the cache folder; the least recently used go first
 
 
 class CompilerNotice(UserWarning):
@@ -95,6 +97,7 @@ def digest(key_data: dict, cc: list[str] | None) -> str:
 
 
 _NOTICED: set[str] = set()
+_LOADED: dict[tuple[str, str], Library] = {}   # this process's libraries: loaded once, buffers kept
 
 
 def _notice(message: str) -> None:
@@ -109,14 +112,27 @@ def load(key_data: dict, names: list[str], build: Callable[[], list[ca.Function]
     cc = compiler()
     key = digest(key_data, cc)
     root = cache_root(cache_dir)
+    memo = (str(root.resolve()), key)
+    if memo in _LOADED and (not _LOADED[memo].native or (_LOADED[memo].path / LIBRARY).exists()):
+        old = _LOADED[memo]
+        again = Library(old.functions, old.native, old.path, info=old.info)
+        again.__dict__["_buffers"] = old.__dict__.setdefault("_buffers", {})
+        return again
+    _LOADED[memo] = lib_ = _load(key_data, names, build, cc, key, root)
+    return lib_
+
+
+def _load(key_data, names, build, cc, key: str, root: Path) -> Library:
     folder = root / key[:24]
     lib = folder / LIBRARY
-    if cc is not None and lib.exists():
+    if cc is not None and folder.exists():
         try:
             funs = {n: ca.external(n, str(lib)) for n in names}
-            return Library(funs, True, folder, info=json.loads((folder / "key.json").read_text()))
-        except Exception:  # a corrupt or foreign entry: rebuild it below
-            pass
+            info = json.loads((folder / "key.json").read_text())
+            os.utime(folder / "key.json")           # most recently used
+            return Library(funs, True, folder, info=info)
+        except Exception:  # a damaged entry (interrupted copy, foreign file): build it again
+            shutil.rmtree(folder, ignore_errors=True)
     t0 = time.perf_counter()
     functions = build()
     by_name = {f.name(): f for f in functions}
@@ -144,6 +160,7 @@ def load(key_data: dict, names: list[str], build: Callable[[], list[ca.Function]
         except OSError:  # another process won the race: use its entry
             shutil.rmtree(tmp, ignore_errors=True)
         funs = {n: ca.external(n, str(lib)) for n in names}
+        _evict(root, keep=folder)
         return Library(funs, True, folder, built=True, build_seconds=seconds, info=info)
     except Exception as exc:  # compiler missing pieces, unwritable cache, ...
         if "tmp" in locals():
@@ -151,3 +168,11 @@ def load(key_data: dict, names: list[str], build: Callable[[], list[ca.Function]
         _notice(f"movosc: could not compile the engine ({exc}); running it in the CasADi virtual machine")
         return Library({n: by_name[n] for n in names}, False, None, built=True,
                        build_seconds=time.perf_counter() - t0)
+
+
+def _evict(root: Path, keep: Path) -> None:
+    """Remove the least recently used builds beyond MAX_ENTRIES (never `keep`)."""
+    entries = [p for p in root.iterdir() if (p / "key.json").exists() and p != keep]
+    entries.sort(key=lambda p: (p / "key.json").stat().st_mtime)
+    for p in entries[:max(0, len(entries) + 1 - MAX_ENTRIES)]:
+        shutil.rmtree(p, ignore_errors=True)

@@ -8,8 +8,9 @@ the same time, and this module decides, before the run, which oscillator occupie
 which node. An oscillator is *active* at a node when it is on the deck or at a support (0 <= z <=
 l_b), at one of its crossing nodes, or, with Gaussian impulses, within GAUSS_REACH sigma of a
 support (the oscillator-side Gaussian carries no window, EQUATIONS.md 4d). It holds one slot from
-its first to its last active node; before that it rests in its initial state (Eq. 26 / 49), after
-that it vibrates freely (the compiled engine's "bank").
+its first active node until the slot is needed by the next occupant (or the run ends): in the slot
+an uncoupled oscillator simply vibrates freely. Before that it rests in its initial state (Eq. 26 /
+49); after it gives up its slot it vibrates freely in the compiled engine's "bank".
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ class SlotPlan:
     slot: np.ndarray    # (n_v,) slot of each oscillator, -1 if it is never active
     first: np.ndarray   # (n_v,) first active node (-1 if never active)
     last: np.ndarray    # (n_v,) last active node (-1 if never active)
+    hold: np.ndarray    # (n_v,) last node it holds its slot (>= last; -1 if never active)
 
     @property
     def occupants(self) -> list[int]:
@@ -81,4 +83,12 @@ def plan(scenario: Scenario, grid: TimeGrid, sigma_m: float | None = None) -> Sl
         else:
             slot[i] = len(busy_until)
             busy_until.append(last[i])
-    return SlotPlan(max(1, len(busy_until)), slot, first, last)
+    hold = last.copy()
+    by_slot: dict[int, list[int]] = {}
+    for i in np.flatnonzero(slot >= 0):
+        by_slot.setdefault(int(slot[i]), []).append(int(i))
+    for members in by_slot.values():
+        members.sort(key=lambda i: first[i])
+        for i, nxt in zip(members, members[1:] + [None]):
+            hold[i] = act.shape[0] - 1 if nxt is None else first[nxt] - 1
+    return SlotPlan(max(1, len(busy_until)), slot, first, last, hold)

@@ -90,7 +90,7 @@ def test_looped_engine_with_reused_slots_matches_reference(formulation, impulses
     sigma = None if ratio is None else ratio * s.beam.length
     plan = slots.plan(s, g, sigma if impulses == "gauss" else None)
     assert plan.n_slots < len(s.oscillators)
-    assert (plan.last < g.t.size - 1).sum() >= 4        # oscillators that leave before the end
+    assert (plan.hold < g.t.size - 1).sum() >= 2        # oscillators that give up their slot: the bank
     ref, fast = _run_both(s, formulation, impulses, ratio, cache, how="looped")
     _assert_same(ref, fast)
 
@@ -183,8 +183,10 @@ def test_slot_plan_covers_every_coupled_node_and_never_double_books_a_slot():
         idx = np.flatnonzero(act[:, i])
         assert plan.first[i] == idx[0] and plan.last[i] == idx[-1]
     for sl in range(plan.n_slots):
-        spans = sorted((plan.first[i], plan.last[i]) for i in range(len(s.oscillators)) if plan.slot[i] == sl)
-        assert all(a[1] < b[0] for a, b in zip(spans, spans[1:]))
+        spans = sorted((plan.first[i], plan.last[i], plan.hold[i]) for i in range(len(s.oscillators))
+                       if plan.slot[i] == sl)
+        assert all(a[1] <= a[2] < b[0] for a, b in zip(spans, spans[1:]))   # held up to the next occupant
+        assert spans[-1][2] == g.t.size - 1
     # no slot to spare (greedy colouring of intervals is optimal): somewhere all are held at once;
     # and at 6 m spacing at most ceil(27.5 / 6) + 1 oscillators can touch the span together
     held = np.zeros(g.t.size, dtype=int)
