@@ -25,8 +25,10 @@ class Case:
     name: str
     scenario: Scenario
     note: str
-    ref_steps: int | None = None   # the reference engine is timed (and taken as truth) on this many first steps
-    ivp_steps: int | None = None   # solve_ivp runs this many first steps (explicit DOP853 is slow when stiff)
+    ref_steps: int | None = None     # the reference engine is timed on this many first nodes (None: all)
+    truth_steps: int | None = None   # ... and run once, untimed, on this many as the truth for the differences
+    numpy_steps: int | None = None   # the NumPy loop is timed on this many first nodes
+    ivp_steps: int | None = None     # solve_ivp runs this many first nodes (explicit DOP853 is slow when stiff)
 
 
 def _scenario(modes: int, oscillators: list[dict], t_start: float, t_end: float, title: str) -> Scenario:
@@ -55,19 +57,21 @@ def paper() -> Case:
 def modes20_osc10() -> Case:
     s = _scenario(20, train(10, 2.5), 0.87, 1.6, "20 modes x 10 oscillators")
     return Case("20x10", s, "10 alternating paper oscillators 2.5 m apart at 26.1 m/s; window 0.87..1.6 s "
-                            "(all 10 on the deck at the start, 6 leave)", ivp_steps=240)
+                            "(all 10 on the deck at the start, 6 leave)", ivp_steps=200)
 
 
 def modes100_osc5() -> Case:
     s = _scenario(100, train(5, 5.0), 0.77, 1.5, "100 modes x 5 oscillators")
     return Case("100x5", s, "5 alternating paper oscillators 5 m apart at 26.1 m/s; window 0.77..1.5 s "
-                            "(all 5 on the deck at the start, 3 leave)", ref_steps=60, ivp_steps=48)
+                            "(all 5 on the deck at the start, 3 leave)", ref_steps=50, truth_steps=400, numpy_steps=600,
+                ivp_steps=12)
 
 
 def stream() -> Case:
     s = _scenario(50, train(200, 5.0, kinds=1), 10.0, 11.0, "stream of 200 oscillators, 50 modes")
     return Case("stream200", s, "200 equal oscillators (the paper's first) 5 m apart at 26.1 m/s on 50 modes; "
-                                "window 10..11 s of the 39 s passage (5 to 6 on the deck)", ref_steps=250, ivp_steps=48)
+                                "window 10..11 s of the 39 s passage (5 to 6 on the deck)", ref_steps=50, truth_steps=300,
+                numpy_steps=300, ivp_steps=10)
 
 
 def all_cases() -> list[Case]:

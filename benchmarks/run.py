@@ -6,7 +6,8 @@ For every case (benchmarks/cases.py) and engine: microseconds per step (median o
 runs after one warm-up run; the warm-up runs under tracemalloc and gives the peak memory of
 Python/NumPy allocations), the ratio to the NumPy loop measured in the same process, and the
 largest difference of the midspan deflection from the reference engine on the nodes both
-computed. Engines: compiled (movosc, absolute; also relative with exact impulses), reference
+computed (max_abs_diff, m; max_abs_diff_state: of the whole normalised state). Wall-clock
+medians (CPU-time medians are recorded too); every engine on one thread (benchmarks/__init__.py). Engines: compiled (movosc, absolute; also relative with exact impulses), reference
 (movosc's step-by-step loop), numpy (dense NumPy Newmark, benchmarks/peers.py), scipy-dop853
 (solve_ivp). Slow engines run only the first steps of a case where the case says so (us/step
 stays comparable; the differences are then taken on those steps).
@@ -46,9 +47,6 @@ from movosc.runtime.validation import ScenarioWarning
 from . import cases as case_mod
 from . import peers
 
-NUMPY_STEPS = {"stream200": 600}   # the dense 250 x 250 loop is timed on its first steps only
-
-
 def _grid(s) -> TimeGrid:
     a = s.analysis
     return grid_mod.build(a.t_start, a.t_end, s.dt, s.crossings(), instants=s.rest_instants())
@@ -60,18 +58,21 @@ def _prefix(g: TimeGrid, n: int | None) -> TimeGrid:
     return TimeGrid(g.t[:n], {k: v for k, v in g.events.items() if k < n})
 
 
-def _measure(fn, runs: int) -> tuple[float, float, object]:
-    """(median seconds over `runs` timed calls, peak MB of the untimed warm-up call, its result)."""
+def _measure(fn, runs: int) -> tuple[float, float, float, object]:
+    """(median wall seconds and median CPU seconds over `runs` timed calls, peak MB of the untimed
+    warm-up call under tracemalloc, its result)."""
     tracemalloc.start()
     out = fn()
     peak = tracemalloc.get_traced_memory()[1] / 1e6
     tracemalloc.stop()
-    times = []
+    wall, cpu = [], []
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return (statistics.median(times) if times else float("nan")), peak, out
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    med = lambda v: statistics.median(v) if v else float("nan")  # noqa: E731
+    return med(wall), med(cpu), peak, out
 
 
 def _u_mid(system: System, x: np.ndarray) -> np.ndarray:
@@ -110,38 +111,40 @@ def bench_case(case, runs: int, cache: str, log) -> tuple[list[dict], dict]:
         log(f"  {case.name}: compiled {f} engine built in {lib.build_seconds:.1f} s "
             f"({compiled.strategy(s.n_modes, plan.n_slots)}, {plan.n_slots} slots, {'C' if lib.native else 'VM'})")
     n_ref = min(case.ref_steps or N, N)
-    g_ref = _prefix(g, n_ref)
+    n_truth = min(case.truth_steps or n_ref, N)
     truth = {}
-    for f in ("absolute", "relative"):   # the reference engine on its steps: the truth for the differences
-        sec, peak, tr = _measure(lambda f=f: newmark.integrate(systems[f], g_ref, "exact", None, beta, gamma),
-                                 runs if f == "absolute" else 0)
-        truth[f] = _u_mid(systems[f], tr.x)
-        if f == "absolute":
-            rows.append(dict(engine="reference", formulation=f, steps=n_ref, seconds=sec, peak_mb=peak, x=tr.x))
-    n_np = min(NUMPY_STEPS.get(case.name, N), N)
-    t_np = g.t[:n_np]
+    for f in ("absolute", "relative"):   # the reference engine, once, untimed: the truth for the differences
+        tr = newmark.integrate(systems[f], _prefix(g, n_truth), "exact", None, beta, gamma)
+        truth[f] = (_u_mid(systems[f], tr.x), tr.x)
+    wall, cpu, peak, tr = _measure(lambda: newmark.integrate(systems["absolute"], _prefix(g, n_ref), "exact", None,
+                                                             beta, gamma), runs)
+    rows.append(dict(engine="reference", formulation="absolute", steps=n_ref, wall=wall, cpu=cpu, peak_mb=peak, x=tr.x))
+    n_np = min(case.numpy_steps or N, N)
     ev_np = {k for k in g.events if k < n_np}
-    sec, peak, (X, _, _) = _measure(lambda: peers.numpy_newmark(s, t_np, ev_np, beta, gamma), runs)
-    rows.append(dict(engine="numpy", formulation="absolute", steps=n_np, seconds=sec, peak_mb=peak, x=X))
+    wall, cpu, peak, (X, _, _) = _measure(lambda: peers.numpy_newmark(s, g.t[:n_np], ev_np, beta, gamma), runs)
+    rows.append(dict(engine="numpy", formulation="absolute", steps=n_np, wall=wall, cpu=cpu, peak_mb=peak, x=X))
     n_ivp = min(case.ivp_steps or N, N)
     ev_ivp = {k for k in g.events if k < n_ivp}
-    sec, peak, (X, _) = _measure(lambda: peers.scipy_dop853(s, g.t[:n_ivp], ev_ivp), runs)
-    rows.append(dict(engine="scipy-dop853", formulation="absolute", steps=n_ivp, seconds=sec, peak_mb=peak, x=X))
+    wall, cpu, peak, (X, _) = _measure(lambda: peers.scipy_dop853(s, g.t[:n_ivp], ev_ivp), runs)
+    rows.append(dict(engine="scipy-dop853", formulation="absolute", steps=n_ivp, wall=wall, cpu=cpu, peak_mb=peak, x=X))
     for f in ("absolute", "relative"):
-        sec, peak, tr = _measure(lambda f=f: compiled.integrate(systems[f], g, "exact", None, beta, gamma,
-                                                                cache_dir=cache), runs)
-        rows.append(dict(engine="compiled", formulation=f, steps=N, seconds=sec, peak_mb=peak, x=tr.x,
+        wall, cpu, peak, tr = _measure(lambda f=f: compiled.integrate(systems[f], g, "exact", None, beta, gamma,
+                                                                      cache_dir=cache), runs)
+        rows.append(dict(engine="compiled", formulation=f, steps=N, wall=wall, cpu=cpu, peak_mb=peak, x=tr.x,
                          compile_s=compile_s[f]))
-    numpy_us = next(r["seconds"] / (r["steps"] - 1) for r in rows if r["engine"] == "numpy") * 1e6
+    numpy_us = next(r["wall"] / (r["steps"] - 1) for r in rows if r["engine"] == "numpy") * 1e6
     out = []
     for r in rows:
         f = r["formulation"]
-        n = min(r["steps"], n_ref)
-        diff = float(np.abs(_u_mid(systems[f], r["x"][:n]) - truth[f][:n]).max())
-        us = r["seconds"] / (r["steps"] - 1) * 1e6
+        n = min(r["steps"], n_truth)
+        diff = float(np.abs(_u_mid(systems[f], r["x"][:n]) - truth[f][0][:n]).max())
+        diff_state = float(np.abs(r["x"][:n] - truth[f][1][:n]).max())
+        us = r["wall"] / (r["steps"] - 1) * 1e6
         row = dict(case=case.name, n_modes=s.n_modes, n_osc=len(s.oscillators), engine=r["engine"],
                    us_per_step=round(us, 3), ratio_vs_numpy=round(numpy_us / us, 2), max_abs_diff=diff,
-                   formulation=f, steps_timed=r["steps"] - 1, diff_on_steps=n - 1, peak_mb=round(r["peak_mb"], 2))
+                   formulation=f, cpu_us_per_step=round(r["cpu"] / (r["steps"] - 1) * 1e6, 3),
+                   max_abs_diff_state=diff_state, steps_timed=r["steps"] - 1, diff_on_steps=n - 1,
+                   peak_mb=round(r["peak_mb"], 2))
         if "compile_s" in r:
             row["compile_s"] = r["compile_s"]
             row["slots"] = plan.n_slots
@@ -161,7 +164,7 @@ def _scaling_point(modes: int, n_on: int, spacing: float, cache: str, runs: int)
     plan = slots.plan(s, g)
     lib = compiled.library("absolute", modes, plan.n_slots, cache)
     system = System(s, "absolute")
-    sec, _, _ = _measure(lambda: compiled.integrate(system, g, cache_dir=cache), runs)
+    sec, _, _, _ = _measure(lambda: compiled.integrate(system, g, cache_dir=cache), runs)
     us = sec / (g.t.size - 1) * 1e6
     return dict(n_modes=modes, n_on_deck=n_on, slots=plan.n_slots, steps=int(g.t.size - 1), us_per_step=round(us, 3),
                 ns_per_mode_and_oscillator=round(1e3 * us / (modes * n_on), 1),

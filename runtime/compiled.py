@@ -46,7 +46,7 @@ from .newmark import Kinematics, SimulationError, Trajectory, gaussian, snap_to_
 
 CHUNKS = (1000, 100, 10, 1)   # mapaccum lengths compiled; a run of N nodes is a sum of these
 LANES = 8                     # oscillators advanced together by the free-vibration bank
-SLOT_FIELDS = ("z", "zd", "zdd", "zdd_r", "m_v", "c_v", "k_v", "delta0", "deltal", "jump0", "jumpl",
+SLOT_FIELDS = ("coupled", "z", "zd", "zdd", "zdd_r", "m_v", "c_v", "k_v", "delta0", "deltal", "jump0", "jumpl",
                "reset", "x0", "v0", "a0")
 PARAM_SCALARS = ("l_b", "rhoA", "g", "beta", "gamma")
 EMPTY = {"z": -1.0, "m_v": 1.0, "k_v": 1.0}   # an empty slot: a unit oscillator off the deck
@@ -154,6 +154,41 @@ def slot_terms(formulation: str, n_b: int) -> ca.Function:
 
 
 @lru_cache(maxsize=None)
+def free_terms(formulation: str, n_b: int) -> ca.Function:
+    """slot_terms for an oscillator off the deck, from movosc_{abs,rel}_oscillator alone.
+
+    Off the deck chi_b = 0 makes every coupling output of movosc_{abs,rel}_coupling exactly zero,
+    so P = W = H = Y = 0 and r_v, force reduce to the oscillator's own terms: the same numbers,
+    bit for bit, without evaluating the n_b mode kernels (the step's "mask" of uncoupled slots).
+    """
+    tag = TAGS[formulation]
+    a = {k: ca.SX.sym(k) for k in SLOT_SCALARS}
+    a.update({k: ca.SX.sym(k, n_b) for k in SLOT_VECTORS})
+    K = generated.load(f"movosc_{tag}_oscillator")(z=0, zd=0, zdd=0, side=0,
+                                                   **{k: a[k] for k in ("m_v", "c_v", "k_v", "l_b", "rhoA", "g")})
+    am, ac, ak = a["a_m"], a["a_c"], a["a_k"]
+    s_v = am * K["m_vv"] + ac * K["c_vv"] + ak * K["k_vv"]
+    F = am * K["fm_v"] + ac * K["fc_v"] + ak * K["fk_v"]
+    xv, vv = a["x_v"], a["v_v"]
+    zero = ca.DM.zeros(n_b)
+    outs = {"P": zero, "W": zero, "H": zero, "Y": zero, "s_v": s_v, "ratio": F / s_v,
+            "r_v": K["p_v"] - (K["c_vv"] * vv + K["k_vv"] * xv), "force": K["f_0"] + K["fc_v"] * vv + K["fk_v"] * xv,
+            "imp_v": ca.SX(0), "imp_force": ca.SX(0)}
+    names_in = [*SLOT_SCALARS, *SLOT_VECTORS]
+    return ca.Function(f"movosc_{tag}_free_{n_b}", [a[k] for k in names_in],
+                       [ca.SX(outs[k]) for k in (*TERM_COLUMNS, *TERM_SCALARS)], names_in,
+                       [*TERM_COLUMNS, *TERM_SCALARS])
+
+
+@lru_cache(maxsize=None)
+def masked_terms(formulation: str, n_b: int) -> ca.Function:
+    """(coupled, slot_terms inputs) -> slot_terms outputs: the mode kernels only when coupled != 0."""
+    tag = TAGS[formulation]
+    return ca.Function.conditional(f"movosc_{tag}_masked_{n_b}", [free_terms(formulation, n_b)],
+                                   slot_terms(formulation, n_b))
+
+
+@lru_cache(maxsize=None)
 def small_solve(n_s: int) -> ca.Function:
     C, b = ca.SX.sym("C", n_s, n_s), ca.SX.sym("b", n_s)
     return ca.Function(f"movosc_capacitance_solve_{n_s}", [C, b], [ca.solve(C, b)], ["C", "b"], ["w"])
@@ -204,10 +239,9 @@ def _solve_terms(T: dict, slots: _Slots, modal: dict, x_b, v_b, s_b_inv, r_v=Non
                                small_solve=slots.solve)
 
 
-def _left(formulation: str, lay: Layout, looped: bool) -> ca.Function:
-    """(state, u, par) -> state at t_n+1 with left limits: reset slots, predictor, structured solve, corrector."""
-    sym = ca.MX if looped else ca.SX
-    state, u, par = _symbols(lay, sym)
+def _predict(formulation: str, lay: Layout) -> ca.Function:
+    """(state, u, par) -> [x~, v~, 1/s_b, gamma h, beta h^2]: reset slots, Newmark predictor (note 19)."""
+    state, u, par = _symbols(lay)
     h, _, slot = lay.unpack_u(u)
     modal, sc = lay.unpack_par(par)
     x, v, a = _split(state, lay.n)
@@ -219,16 +253,55 @@ def _left(formulation: str, lay: Layout, looped: bool) -> ca.Function:
     vp = v + h * (1.0 - gamma) * a
     a_c, a_k = gamma * h, beta * h * h
     s_b_inv = 1.0 / (1.0 + a_c * modal["xi"] + a_k * modal["omega2"])
-    slots_ = _Slots(formulation, lay, looped)
-    T = slots_({**_slot_args(slot, -1.0), "x_v": xp[:ns], "v_v": vp[:ns]},
-               {"side": -1.0, "x_b": xp[ns:], "v_b": vp[ns:], "s_b_inv": s_b_inv, "a_m": 1.0, "a_c": a_c, "a_k": a_k,
-                **{k: sc[k] for k in ("l_b", "rhoA", "g")}})
-    a_v, a_b = _solve_terms(T, slots_, modal, xp[ns:], vp[ns:], s_b_inv)
+    tag = TAGS[formulation]
+    return ca.Function(f"movosc_{tag}_predict_{lay.n_b}_{ns}", [state, u, par],
+                       [ca.vertcat(xp, vp, s_b_inv, a_c, a_k)], ["state", "u", "par"], ["pred"])
+
+
+def _correct(formulation: str, lay: Layout, looped: bool) -> ca.Function:
+    """(pred, slot terms, par) -> state at t_n+1: structured solve (structured.woodbury), corrector."""
+    sym = ca.MX if looped else ca.SX
+    n, nb, ns = lay.n, lay.n_b, lay.n_s
+    pred, par = sym.sym("pred", 2 * n + nb + 2), sym.sym("par", lay.n_par)
+    T = {k: sym.sym(k, nb, ns) for k in TERM_COLUMNS}
+    T.update({k: sym.sym(k, ns) for k in TERM_SCALARS})
+    modal, _ = lay.unpack_par(par)
+    xp, vp, s_b_inv = pred[:n], pred[n:2 * n], pred[2 * n:2 * n + nb]
+    a_c, a_k = pred[2 * n + nb], pred[2 * n + nb + 1]
+    solve = (lambda C, b: small_solve(ns)(C, b)) if looped else ca.solve
+    r_b = modal["p_static"] - modal["xi"] * vp[ns:] - modal["omega2"] * xp[ns:] + ca.mtimes(T["P"], T["force"])
+    a_v, a_b = structured.woodbury(T["s_v"], T["W"], T["P"], T["ratio"], T["H"], T["Y"], s_b_inv, T["r_v"], r_b,
+                                   small_solve=solve)
     an = ca.vertcat(a_v, a_b)
-    out = ca.vertcat(xp + beta * h * h * an, vp + gamma * h * an, an)
+    out = ca.vertcat(xp + a_k * an, vp + a_c * an, an)   # a_k = beta h h, a_c = gamma h as in newmark.py
     out = out if looped else ca.cse(out)
     tag = TAGS[formulation]
-    return ca.Function(f"movosc_{tag}_left_{lay.n_b}_{ns}", [state, u, par], [out], ["state", "u", "par"], ["next"])
+    names = ["pred", *TERM_COLUMNS, *TERM_SCALARS, "par"]
+    return ca.Function(f"movosc_{tag}_correct_{nb}_{ns}", [pred, *T.values(), par], [out], names, ["next"])
+
+
+def _left(formulation: str, lay: Layout, looped: bool) -> ca.Function:
+    """(state, u, par) -> state at t_n+1 with left limits (side = -1).
+
+    predict (SX) -> the slot terms of every slot, a loop in C that evaluates the mode kernels of
+    coupled slots only (masked_terms) -> correct (SX for small systems, MX for large ones).
+    """
+    n, nb, ns = lay.n, lay.n_b, lay.n_s
+    state, u, par = _symbols(lay, ca.MX)
+    pred = _predict(formulation, lay)(state, u, par)
+    _, _, slot = lay.unpack_u(u)
+    _, sc = lay.unpack_par(par)
+    row = lambda v: ca.reshape(v, 1, ns)  # noqa: E731
+    args = {k: row(v) for k, v in _slot_args(slot, -1.0).items()}
+    args.update(x_v=row(pred[:ns]), v_v=row(pred[n:n + ns]), x_b=pred[ns:n], v_b=pred[n + ns:2 * n],
+                s_b_inv=pred[2 * n:2 * n + nb], a_m=1.0, a_c=pred[2 * n + nb], a_k=pred[2 * n + nb + 1], side=-1.0,
+                **{k: sc[k] for k in ("l_b", "rhoA", "g")})
+    f = masked_terms(formulation, nb).map(ns)
+    res = f(row(slot["coupled"]), *[args[k] for k in (*SLOT_SCALARS, *SLOT_VECTORS)])
+    T = [res[i] if i < len(TERM_COLUMNS) else res[i].T for i in range(len(res))]
+    out = _correct(formulation, lay, looped)(pred, *T, par)
+    tag = TAGS[formulation]
+    return ca.Function(f"movosc_{tag}_left_{nb}_{ns}", [state, u, par], [out], ["state", "u", "par"], ["next"])
 
 
 def _restart(formulation: str, lay: Layout, looped: bool) -> ca.Function:
@@ -377,7 +450,7 @@ def _roll(lib: native.Library, prefix: str, x0: np.ndarray, U: np.ndarray, par: 
 
 
 def _inputs(system: System, grid: TimeGrid, plan: slots.SlotPlan, kin: Kinematics, jumps: bool,
-            x_init: np.ndarray, a_init: np.ndarray) -> np.ndarray:
+            x_init: np.ndarray, a_init: np.ndarray, active: np.ndarray) -> np.ndarray:
     """The per-step input matrix (N, n_u): dt, event flag, and the slot fields of each occupant."""
     s = system.scenario
     lay = Layout(system.n_b, plan.n_slots)
@@ -396,6 +469,7 @@ def _inputs(system: System, grid: TimeGrid, plan: slots.SlotPlan, kin: Kinematic
         o = s.oscillators[i]
         tt = t[rows]
         z = snap_to_supports(o.law.z(tt, L), L)
+        U[rows, col("coupled", sl)] = active[rows, i]
         U[rows, col("z", sl)] = z
         U[rows, col("zd", sl)] = o.law.zd(tt)
         U[rows, col("zdd", sl)] = o.law.zdd(tt, -1.0)
@@ -432,7 +506,8 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
     kin = Kinematics(system, impulses, sigma)
     jumps = system.formulation == "relative" and impulses == "exact"
     gauss_sigma = kin.sigma if kin.impulses == "gauss" else None
-    plan = slots.plan(system.scenario, grid, gauss_sigma)
+    active = slots.active_nodes(system.scenario, grid, gauss_sigma)
+    plan = slots.plan(system.scenario, grid, gauss_sigma, active)
     n_b, n_v, n_s = system.n_b, system.n_v, plan.n_slots
     lay = Layout(n_b, n_s)
     if lib is None:
@@ -441,7 +516,7 @@ def integrate(system: System, grid: TimeGrid, impulses: str = "exact", sigma: fl
     x_init = system.initial_state()
     xv0 = x_init[:n_v]
     a_pre = (osc["p_v"] - osc["k_vv"] * xv0) / osc["m_vv"]   # Eq. of motion at rest off the deck
-    U = _inputs(system, grid, plan, kin, jumps, xv0, a_pre)
+    U = _inputs(system, grid, plan, kin, jumps, xv0, a_pre, active)
     state0 = np.zeros(3 * lay.n)
     state0[n_s:lay.n] = x_init[n_v:]
     X, Y = _roll(lib, f"movosc_{TAGS[system.formulation]}_run", state0, U, _params(system, beta, gamma), 2 * lay.n)

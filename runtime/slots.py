@@ -63,9 +63,13 @@ def active_nodes(scenario: Scenario, grid: TimeGrid, sigma_m: float | None = Non
     return act
 
 
-def plan(scenario: Scenario, grid: TimeGrid, sigma_m: float | None = None) -> SlotPlan:
-    """Give every active oscillator a slot for its active span; reuse slots greedily (interval colouring)."""
-    act = active_nodes(scenario, grid, sigma_m)
+def plan(scenario: Scenario, grid: TimeGrid, sigma_m: float | None = None,
+         active: np.ndarray | None = None) -> SlotPlan:
+    """Give every active oscillator a slot for its active span; reuse slots greedily (interval colouring).
+
+    `active` is active_nodes(scenario, grid, sigma_m), if already at hand.
+    """
+    act = active_nodes(scenario, grid, sigma_m) if active is None else active
     n_v = act.shape[1]
     first = np.full(n_v, -1, dtype=int)
     last = np.full(n_v, -1, dtype=int)

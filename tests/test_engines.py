@@ -194,3 +194,14 @@ def test_slot_plan_covers_every_coupled_node_and_never_double_books_a_slot():
         held[plan.first[i]:plan.last[i] + 1] += 1
     assert held.max() == plan.n_slots
     assert plan.n_slots <= math.ceil(s.beam.length / 6.0) + 1 < len(s.oscillators)
+
+
+def test_cache_keeps_the_most_recently_used_builds(tmp_path, monkeypatch):
+    monkeypatch.setattr(native, "MAX_ENTRIES", 2)
+    a = compiled.library("absolute", 1, 1, tmp_path)
+    compiled.library("absolute", 2, 1, tmp_path)
+    native._LOADED.clear()
+    assert not compiled.library("absolute", 1, 1, tmp_path).built      # a used again: most recent
+    compiled.library("absolute", 3, 1, tmp_path)                        # evicts the 2-mode build
+    left = sorted(p for p in tmp_path.iterdir() if (p / native.LIBRARY).exists())
+    assert len(left) == 2 and a.path in left

@@ -166,3 +166,23 @@ def test_slot_impulse_equals_the_reference_velocity_jump_impulse():
         imp[n_v:] += np.array(res["P"]).ravel() * float(res["imp_force"])
     assert np.abs(expected[0]) > 0   # the jump is not trivially zero here
     assert np.abs(imp - expected).max() <= 1e-12 * np.abs(expected).max()
+
+
+@pytest.mark.parametrize("formulation", ["absolute", "relative"])
+@pytest.mark.parametrize("z", [-3.0, 27.5 + 2.0])
+def test_uncoupled_slot_terms_equal_the_full_kernels_bit_for_bit(formulation, z):
+    """Off the deck (chi_b = 0) the masked branch (oscillator kernel only) gives exactly the numbers
+    of the full per-mode kernels, so skipping them in the compiled step changes nothing."""
+    s = Scenario.paper_example()
+    system = System(s, formulation)
+    n_b = system.n_b
+    rng = np.random.default_rng(4)
+    o = s.oscillators[0]
+    args = dict(z=z, zd=26.1, zdd=0.0, side=-1.0, m_v=o.mass, c_v=o.damping, k_v=o.stiffness, delta0=0.0, deltal=0.0,
+                jump0=0.0, jumpl=0.0, x_v=rng.standard_normal(), v_v=rng.standard_normal(), a_m=1.0, a_c=2.1e-4,
+                a_k=4.4e-8, x_b=rng.standard_normal(n_b), v_b=rng.standard_normal(n_b), s_b_inv=rng.random(n_b),
+                **system.beam_args)
+    full = compiled.slot_terms(formulation, n_b)(**args)
+    free = compiled.free_terms(formulation, n_b)(**args)
+    for name in full:
+        assert np.array_equal(np.array(full[name]), np.array(free[name])), name
