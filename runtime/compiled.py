@@ -14,6 +14,15 @@ physics. What differs is how it is evaluated:
   by a small elementwise "bank" Function (free single-degree-of-freedom Newmark, LANES oscillators
   per call); before it becomes active it rests in its initial state. So the cost per step grows
   with the oscillators on the deck, not with the length of the train;
+* masking: within the step, a slot whose occupant is off the deck (or that is empty) skips the
+  n_b mode kernels through a Function.conditional (masked_terms): its coupling is exactly zero, so
+  only its own oscillator kernel is evaluated (free_terms, bit-identical to the full kernels there).
+  Why slots and a mask rather than a mask alone: a static graph over all n_v oscillators would cost
+  O(n_b n_v + n_v^3) per step however few are on the deck; slots bound the coupled part by n_s,
+  and the mask makes a slot whose occupant has left (or not yet arrived) cost O(1);
+* the step: predict (SX: slot resets, Newmark predictor) -> the slot terms, a loop over slots in C
+  -> correct (structured.woodbury and the corrector; straight-line SX for small systems, MX matrix
+  loops for large ones, see `strategy`);
 * events: every step evaluates the kernels with left limits (side = -1), as the reference does;
   at a crossing node a Function.conditional runs the restart branch: the exact-impulse velocity
   jump m dx' = -k_delta x / |z'| (EQUATIONS.md 4a) and the acceleration from the equation of
@@ -88,6 +97,7 @@ class Layout:
 SLOT_SCALARS = ("z", "zd", "zdd", "side", "m_v", "c_v", "k_v", "delta0", "deltal", "jump0", "jumpl",
                 "x_v", "v_v", "a_m", "a_c", "a_k", "l_b", "rhoA", "g")
 SLOT_VECTORS = ("x_b", "v_b", "s_b_inv")
+SHARED = ("side", "a_m", "a_c", "a_k", "l_b", "rhoA", "g", *SLOT_VECTORS)   # the same for every slot
 TERM_COLUMNS = ("P", "W", "H", "Y")                                   # n_b per slot
 TERM_SCALARS = ("s_v", "ratio", "r_v", "force", "imp_v", "imp_force")  # one per slot
 
@@ -195,24 +205,19 @@ def small_solve(n_s: int) -> ca.Function:
 
 
 class _Slots:
-    """Evaluates slot_terms for all slots: inlined into one SX graph, or mapped as a loop (MX)."""
+    """slot_terms of every slot, mapped as a loop (MX), with the shared inputs passed once."""
 
-    def __init__(self, formulation: str, lay: Layout, looped: bool):
-        self.f, self.lay, self.looped = slot_terms(formulation, lay.n_b), lay, looped
-        self.solve = (lambda C, b: small_solve(lay.n_s)(C, b)) if looped else ca.solve
+    def __init__(self, formulation: str, lay: Layout):
+        self.f, self.lay = slot_terms(formulation, lay.n_b), lay
+        self.solve = lambda C, b: small_solve(lay.n_s)(C, b)  # noqa: E731
 
     def __call__(self, per_slot: dict, shared: dict) -> dict:
         ns = self.lay.n_s
-        if self.looped:
-            args = {k: (ca.reshape(v, 1, ns) if k in per_slot else v) for k, v in {**per_slot, **shared}.items()}
-            res = self.f.map(ns)(**args)
-            return {k: (res[k] if k in TERM_COLUMNS else res[k].T) for k in res}
-        cols = {k: [] for k in (*TERM_COLUMNS, *TERM_SCALARS)}
-        for s in range(ns):
-            args = {k: (v[s] if k in per_slot else v) for k, v in {**per_slot, **shared}.items()}
-            for k, v in self.f(**args).items():
-                cols[k].append(v)
-        return {k: (ca.horzcat(*v) if k in TERM_COLUMNS else ca.vertcat(*v)) for k, v in cols.items()}
+        args = {k: (ca.reshape(v, 1, ns) if k in per_slot else v) for k, v in {**per_slot, **shared}.items()}
+        names = self.f.name_in()
+        fm = self.f.map(f"{self.f.name()}_map{ns}", "serial", ns, [names.index(k) for k in SHARED], [])
+        res = fm(**args)
+        return {k: (res[k] if k in TERM_COLUMNS else res[k].T) for k in res}
 
 
 def _symbols(lay: Layout, sym=ca.SX):
@@ -296,24 +301,26 @@ def _left(formulation: str, lay: Layout, looped: bool) -> ca.Function:
     args.update(x_v=row(pred[:ns]), v_v=row(pred[n:n + ns]), x_b=pred[ns:n], v_b=pred[n + ns:2 * n],
                 s_b_inv=pred[2 * n:2 * n + nb], a_m=1.0, a_c=pred[2 * n + nb], a_k=pred[2 * n + nb + 1], side=-1.0,
                 **{k: sc[k] for k in ("l_b", "rhoA", "g")})
-    f = masked_terms(formulation, nb).map(ns)
-    res = f(row(slot["coupled"]), *[args[k] for k in (*SLOT_SCALARS, *SLOT_VECTORS)])
+    names = (*SLOT_SCALARS, *SLOT_VECTORS)
+    shared = [1 + names.index(k) for k in SHARED]           # not repeated over the slots (no copies)
+    f = masked_terms(formulation, nb).map(f"movosc_{TAGS[formulation]}_slots_{nb}_{ns}", "serial", ns, shared, [])
+    res = f(row(slot["coupled"]), *[args[k] for k in names])
     T = [res[i] if i < len(TERM_COLUMNS) else res[i].T for i in range(len(res))]
     out = _correct(formulation, lay, looped)(pred, *T, par)
     tag = TAGS[formulation]
     return ca.Function(f"movosc_{tag}_left_{nb}_{ns}", [state, u, par], [out], ["state", "u", "par"], ["next"])
 
 
-def _restart(formulation: str, lay: Layout, looped: bool) -> ca.Function:
-    """(state, u, par) -> state with right limits at a crossing node: velocity jump, then a from the equation of motion."""
-    sym = ca.MX if looped else ca.SX
-    state, u, par = _symbols(lay, sym)
+def _restart(formulation: str, lay: Layout) -> ca.Function:
+    """(state, u, par) -> state with right limits at a crossing node: velocity jump, then a from the
+    equation of motion (newmark.integrate's restart). Runs at crossing nodes only, so it is looped (MX)."""
+    state, u, par = _symbols(lay, ca.MX)
     _, _, slot = lay.unpack_u(u)
     modal, sc = lay.unpack_par(par)
     x, v, _ = _split(state, lay.n)
     ns = lay.n_s
     ones = ca.DM.ones(lay.n_b)
-    slots_ = _Slots(formulation, lay, looped)
+    slots_ = _Slots(formulation, lay)
     shared = {"side": +1.0, "s_b_inv": ones, "a_m": 1.0, "a_c": 0.0, "a_k": 0.0, **{k: sc[k] for k in ("l_b", "rhoA", "g")}}
     terms = lambda v: slots_({**_slot_args(slot, +1.0), "x_v": x[:ns], "v_v": v[:ns]},  # noqa: E731
                              {**shared, "x_b": x[ns:], "v_b": v[ns:]})
@@ -324,18 +331,19 @@ def _restart(formulation: str, lay: Layout, looped: bool) -> ca.Function:
         T = terms(v)
     a_v, a_b = _solve_terms(T, slots_, modal, x[ns:], v[ns:], ones)
     out = ca.vertcat(x, v, a_v, a_b)
-    out = out if looped else ca.cse(out)
     tag = TAGS[formulation]
     return ca.Function(f"movosc_{tag}_restart_{lay.n_b}_{ns}", [state, u, par], [out], ["state", "u", "par"], ["next"])
 
 
-INLINE_LIMIT = 64   # n_b * n_s up to which the whole step is one straight-line SX graph
+INLINE_LIMIT = 2500   # n_b n_s (n_s + 1) up to which the solve and corrector are straight-line SX
 
 
 def strategy(n_b: int, n_s: int) -> str:
-    """"inline" (one SX graph: fastest for small systems) or "looped" (slot terms mapped as a loop in C:
-    C code and compile time proportional to n_b instead of n_b n_s)."""
-    return "inline" if n_b * n_s <= INLINE_LIMIT else "looped"
+    """How the step's solve (structured.woodbury) and corrector are written: "inline", straight-line
+    SX code (fastest, but its C grows like n_b n_s^2 and so does the compile time) or "looped", MX
+    matrix operations (loops in C). The slot terms are a loop over slots either way, and the
+    restart at crossing nodes (rare) is always looped."""
+    return "inline" if n_b * n_s * (n_s + 1) <= INLINE_LIMIT else "looped"
 
 
 def step(formulation: str, n_b: int, n_s: int, how: str | None = None) -> ca.Function:
@@ -345,7 +353,7 @@ def step(formulation: str, n_b: int, n_s: int, how: str | None = None) -> ca.Fun
     state, u, par = _symbols(lay, ca.MX)
     ks, ku, kp = _symbols(lay, ca.SX)
     keep = ca.Function(f"movosc_{tag}_keep_{n_b}_{n_s}", [ks, ku, kp], [ks], ["state", "u", "par"], ["next"])
-    cond = ca.Function.conditional(f"movosc_{tag}_event_{n_b}_{n_s}", [keep], _restart(formulation, lay, looped))
+    cond = ca.Function.conditional(f"movosc_{tag}_event_{n_b}_{n_s}", [keep], _restart(formulation, lay))
     left = _left(formulation, lay, looped)(state, u, par)
     return ca.Function(f"movosc_{tag}_step_{n_b}_{n_s}", [state, u, par], [cond(u[1], left, u, par), left[lay.n:]],
                        ["state", "u", "par"], ["next", "left"])
