@@ -10,7 +10,8 @@ Imports NumPy and CasADi only (never SymPy).
 from .model import Analysis, Beam, Oscillator, Scenario, TimeLaw
 from .results import Result
 from .simulate import simulate
+from .sweep import sweep  # the function; the module stays importable as movosc.runtime.sweep
 from .validation import ScenarioError, ScenarioWarning
 
 __all__ = ["Analysis", "Beam", "Oscillator", "Result", "Scenario", "ScenarioError", "ScenarioWarning",
-           "TimeLaw", "simulate"]
+           "TimeLaw", "simulate", "sweep"]

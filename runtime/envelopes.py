@@ -1,0 +1,119 @@
+"""Envelopes along the span: max and min over time of deflection and bending moment, where and when.
+
+For z on a grid over [0, l_b] (51 points by default):
+
+    u_b(z, t) = phi_b(z)^T q_b(t)                              [m], positive downward (Eq. 4)
+    M_b(z, t) = -E_b J_b u_b''(z, t) = -E_b J_b phi_b''(z)^T q_b(t)   [N m]
+
+With deflections positive downward, M_b > 0 is a **sagging** moment (tension at the bottom fibre):
+a beam bent down in the middle has u_b'' < 0 there. phi_b'' comes from the generated
+movosc_mode_shape kernel (output ddphi). By default the envelopes are of the traffic-induced
+response, i.e. with the self-weight static state q_b^(s) (Eq. 26) subtracted; self_weight=True keeps
+the total. Each extreme carries its time; an envelope over a sweep also carries the case index
+(the `case` column of cases.csv). Ties keep the earliest time and the lowest case index.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .design_checks import mode_shapes
+
+QUANTITIES = ("u", "M")            # deflection [m], bending moment [N m]
+UNITS = {"u": "m", "M": "N m"}
+
+
+@dataclass
+class Envelope:
+    """Per point z: max/min of each quantity with the time (and case) at which it occurs."""
+
+    z: np.ndarray
+    values: dict[str, np.ndarray]             # "u_max", "u_min", "M_max", "M_min" -> (len(z),)
+    times: dict[str, np.ndarray]              # same keys -> time of the extreme [s]
+    cases: dict[str, np.ndarray] = field(default_factory=dict)   # same keys -> case index (sweeps)
+    self_weight: bool = False
+
+    @property
+    def keys(self) -> list[str]:
+        return [f"{q}_{k}" for q in QUANTITIES for k in ("max", "min")]
+
+    def to_record(self) -> dict:
+        """Plain lists (JSON-able) of the values and times."""
+        return {"z": self.z.tolist(), "values": {k: v.tolist() for k, v in self.values.items()},
+                "times": {k: v.tolist() for k, v in self.times.items()}, "self_weight": self.self_weight}
+
+    @classmethod
+    def from_record(cls, rec: dict) -> "Envelope":
+        return cls(np.array(rec["z"]), {k: np.array(v) for k, v in rec["values"].items()},
+                   {k: np.array(v) for k, v in rec["times"].items()}, self_weight=rec.get("self_weight", False))
+
+    def write_csv(self, path: Path) -> Path:
+        """envelope.csv: z, then per extreme its value, time and (for sweeps) case."""
+        header = ["z"]
+        for k in self.keys:
+            header += [k, f"t_{k}"] + ([f"case_{k}"] if self.cases else [])
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(header)
+            for n in range(self.z.size):
+                row = [repr(float(self.z[n]))]
+                for k in self.keys:
+                    row += [repr(float(self.values[k][n])), repr(float(self.times[k][n]))]
+                    if self.cases:
+                        row.append(str(int(self.cases[k][n])))
+                w.writerow(row)
+        return path
+
+
+def span_points(length: float, points: int = 51) -> np.ndarray:
+    """points equally spaced abscissae from 0 to l_b, both supports included."""
+    return np.linspace(0.0, length, points)
+
+
+def fields(result, z: np.ndarray, self_weight: bool = False) -> dict[str, np.ndarray]:
+    """u_b(z, t) and M_b(z, t) at every node (N x len(z)), sagging moment positive."""
+    sc = result.scenario
+    q = result.q_beam
+    if not self_weight:
+        q = q - result.system.static_modal()[None, :]
+    phi, ddphi = mode_shapes(sc, z)
+    return {"u": q @ phi.T + 0.0, "M": -sc.beam.bending_stiffness * (q @ ddphi.T) + 0.0}   # + 0.0: no -0.0
+
+
+def of_run(result, points: int = 51, self_weight: bool = False, z: np.ndarray | None = None) -> Envelope:
+    """The envelope of one run over its time nodes."""
+    z = span_points(result.scenario.beam.length, points) if z is None else np.asarray(z, dtype=float)
+    t = result.t
+    values, times = {}, {}
+    for q, arr in fields(result, z, self_weight).items():
+        for kind, pick in (("max", np.argmax), ("min", np.argmin)):
+            k = pick(arr, axis=0)      # first occurrence: the earliest time on ties
+            values[f"{q}_{kind}"] = arr[k, np.arange(z.size)]
+            times[f"{q}_{kind}"] = t[k]
+    return Envelope(z, values, times, self_weight=self_weight)
+
+
+def combine(envelopes: list[tuple[int, Envelope]]) -> Envelope:
+    """The envelope of several runs (case index, envelope), each extreme tagged with its case."""
+    if not envelopes:
+        raise ValueError("no envelopes to combine (every case failed?)")
+    envelopes = sorted(envelopes, key=lambda ce: ce[0])
+    first = envelopes[0][1]
+    for _, env in envelopes[1:]:
+        if env.z.shape != first.z.shape or not np.allclose(env.z, first.z, rtol=0, atol=1e-12 * env.z.max()):
+            raise ValueError("envelopes on different z grids cannot be combined (the span length varies); "
+                             "compare their values as fractions of the span instead")
+    keys = first.keys
+    vals = {k: np.array([env.values[k] for _, env in envelopes]) for k in keys}   # (cases, z)
+    tims = {k: np.array([env.times[k] for _, env in envelopes]) for k in keys}
+    case_ids = np.array([c for c, _ in envelopes])
+    out_v, out_t, out_c = {}, {}, {}
+    cols = np.arange(first.z.size)
+    for k in keys:
+        idx = (np.argmax if k.endswith("max") else np.argmin)(vals[k], axis=0)   # lowest case on ties
+        out_v[k], out_t[k], out_c[k] = vals[k][idx, cols], tims[k][idx, cols], case_ids[idx]
+    return Envelope(first.z.copy(), out_v, out_t, out_c, self_weight=first.self_weight)

@@ -1,0 +1,108 @@
+"""Envelopes along the span: a static-like crossing against the static influence lines, sweeps, signs."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from movosc.runtime import Scenario, simulate
+from movosc.runtime import envelopes
+from movosc.runtime.paper import PAPER
+from movosc.runtime.sweep import sweep
+
+L, RHO, E, AREA, J = 27.5, 2500.0, 3.5e10, 0.954, 0.355       # the paper's beam
+MU, EJ = RHO * AREA, E * J
+W1 = (math.pi / L) ** 2 * math.sqrt(EJ / MU)
+F1 = W1 / (2 * math.pi)
+
+
+@pytest.fixture(scope="module")
+def crawl():
+    """A 1 t oscillator crawling over the unloaded beam at alpha = c / (2 f_1 l) = 0.002, zeta_b = 0.3.
+
+    The residual dynamic response of such a crossing is of order alpha (0.2%) of the static one
+    before damping; 500 steps over the crossing move the load by l/500 per step.
+    """
+    n, m = 5, 1000.0
+    k = m * (20 * W1) ** 2
+    c = 2 * F1 * L * 0.002
+    T = L / c
+    data = {"beam": dict(length=L, density=RHO, youngs_modulus=E, area=AREA, inertia=J, damping_ratio=0.3,
+                         self_weight=False),
+            "analysis": dict(modes=n, t_start=-0.05 * T, t_end=1.05 * T, dt=T / 500),
+            "oscillator": [dict(mass=m, stiffness=k, damping=math.sqrt(k * m), speed=c)]}
+    return simulate(Scenario.from_dict(data)), c
+
+
+def static_influence(z: np.ndarray, a: np.ndarray, n: int, P: float):
+    """Modal static deflection and moment at z under P at a (rows z, columns a), sine series by hand.
+
+    u = P sum_j phi_j(z) phi_j(a) / omega_j^2;  M = EJ P sum_j (j pi/l)^2 phi_j(z) phi_j(a) / omega_j^2
+      = P sum_j 2 sin(j pi z/l) sin(j pi a/l) / (l (j pi/l)^2)   (sagging positive).
+    """
+    j = np.arange(1, n + 1)
+    sz, sa = np.sin(np.outer(z, j) * np.pi / L), np.sin(np.outer(a, j) * np.pi / L)
+    wj2 = (j * np.pi / L) ** 4 * EJ / MU
+    u = P * (sz * 2 / (MU * L) / wj2) @ sa.T
+    M = P * (sz * 2 / (L * (j * np.pi / L) ** 2)) @ sa.T
+    return u, M
+
+
+def test_static_like_run_envelope_equals_the_static_influence_line_extremes(crawl):
+    result, c = crawl
+    env = envelopes.of_run(result, 51)
+    a = np.linspace(0.0, L, 20001)
+    u, M = static_influence(env.z, a, 5, 1000.0 * 9.81)
+    u_max, M_max = u.max(axis=1), M.max(axis=1)
+    tol = 5e-3       # the O(alpha) = 0.2% dynamic residue, with margin (measured: 1e-4 in u, 4e-4 in M)
+    assert np.max(np.abs(env.values["u_max"] - u_max)) < tol * u_max.max()
+    assert np.max(np.abs(env.values["M_max"] - M_max)) < tol * M_max.max()
+    # the minima: no load on the deck (before entry) gives 0; the 5-mode influence lines are >= 0 here
+    assert np.max(np.abs(env.values["u_min"] - np.minimum(u.min(axis=1), 0))) < tol * u_max.max()
+    assert np.max(np.abs(env.values["M_min"] - np.minimum(M.min(axis=1), 0))) < tol * M_max.max()
+    # sagging moment positive under a downward load, zero at the supports
+    assert np.all(env.values["M_max"][1:-1] > 0)
+    assert abs(env.values["M_max"][0]) < 1e-9 * M_max.max() and abs(env.values["M_max"][-1]) < 1e-9 * M_max.max()
+    # coincident time: the moment at z peaks when the load stands where the influence line peaks
+    a_star = a[M.argmax(axis=1)]
+    assert np.max(np.abs(c * env.times["M_max"][1:-1] - a_star[1:-1])) < L / 100
+
+
+def test_envelope_deflection_is_the_results_deflection_history(crawl):
+    result, _ = crawl
+    z = np.array([3.0, L / 2, 20.0])
+    env = envelopes.of_run(result, z=z, self_weight=True)
+    hist = result.deflection(z)                    # Result's own modal sum (assembly's mode values)
+    assert np.allclose(env.values["u_max"], hist.max(axis=0), rtol=1e-13, atol=0)
+    assert np.array_equal(env.times["u_min"], result.t[hist.argmin(axis=0)])
+
+
+def test_sweep_envelope_is_the_extreme_over_the_case_envelopes_with_its_case(tmp_path):
+    data = copy.deepcopy(PAPER)
+    data["analysis"]["modes"] = 3
+    res = sweep(data, {"speed": [25.0, 40.0, 60.0]}, out=tmp_path, after_exit=0.05, progress=False,
+                figures=False, envelope_points=21)
+    runs = [envelopes.of_run(simulate(res.study.case_scenario(i)), 21) for i in range(3)]
+    for key in ("u_max", "M_max"):
+        stack = np.array([r.values[key] for r in runs])
+        assert np.array_equal(res.envelope.values[key], stack.max(axis=0))
+        assert np.array_equal(res.envelope.cases[key][1:-1], stack.argmax(axis=0)[1:-1])
+        best = stack.argmax(axis=0)
+        assert np.array_equal(res.envelope.times[key], np.array([runs[b].times[key][n] for n, b in enumerate(best)]))
+    for key in ("u_min", "M_min"):
+        assert np.array_equal(res.envelope.values[key], np.array([r.values[key] for r in runs]).min(axis=0))
+    text = (tmp_path / "envelope.csv").read_text().splitlines()
+    assert text[0].startswith("z,u_max,t_u_max,case_u_max") and len(text) == 22
+
+
+def test_combine_keeps_the_lowest_case_on_ties():
+    z = np.array([0.0, 1.0])
+    mk = lambda v, t: envelopes.Envelope(z, {k: np.array(v) for k in ("u_max", "u_min", "M_max", "M_min")},  # noqa: E731
+                                         {k: np.array(t) for k in ("u_max", "u_min", "M_max", "M_min")})
+    env = envelopes.combine([(7, mk([1.0, 2.0], [0.1, 0.2])), (3, mk([1.0, 5.0], [0.3, 0.4]))])
+    assert env.values["u_max"].tolist() == [1.0, 5.0] and env.cases["u_max"].tolist() == [3, 3]
+    assert env.values["u_min"].tolist() == [1.0, 2.0] and env.cases["u_min"].tolist() == [3, 7]
+    assert env.times["u_min"].tolist() == [0.3, 0.2]
