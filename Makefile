@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out
 
-.PHONY: venv demo test generate check-generated bench verify paper clean
+.PHONY: venv demo test generate check-generated bench verify paper clean bench-sweep
 
 venv: $(STAMP)
 
@@ -29,6 +29,9 @@ check-generated: venv  ## fail if regenerating would change generated/
 
 bench: venv  ## speed and scaling benchmarks (not part of make test)
 	$(BIN)/python -m benchmarks.run --out $(OUT)/bench
+
+bench-sweep: venv  ## sweep throughput: serial vs --workers 2 vs --dask local (paper example, 1,000 speeds)
+	$(BIN)/python -m benchmarks.sweep_bench --out $(OUT)/bench
 
 clean:
 	rm -rf $(OUT) build *.egg-info .pytest_cache

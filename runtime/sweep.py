@@ -259,7 +259,10 @@ class Study:
         self.parameters: list[Parameter] = [parse_parameter(a, self.data) for a, _ in pairs]
         self.values: list[list[Any]] = [list(v) for _, v in pairs]
         self.grid: list[tuple] = list(itertools.product(*self.values))
-        self.n_v = max((n_oscillators(self.case_data(i)) for i in range(len(self.grid))), default=0)
+        if any(p.key == "count" for p in self.parameters):   # the number of oscillators varies
+            self.n_v = max((n_oscillators(self.case_data(i)) for i in range(len(self.grid))), default=0)
+        else:
+            self.n_v = n_oscillators(self.data)
 
     def __len__(self) -> int:
         return len(self.grid)
@@ -310,7 +313,7 @@ class Study:
         cells.update({a: format_value(v) for a, v in self.case_values(i).items()})
         if outcome["status"] == STATUS_OK:
             cells.update({k: format_value(v) for k, v in outcome["figures"].items()})
-            cells["warnings"] = " | ".join(outcome.get("warnings", []))
+            cells["warnings"] = " | ".join(" ".join(w.split()) for w in outcome.get("warnings", []))
         cells["status"] = outcome["status"]
         cells["error"] = " ".join(str(outcome.get("error", "")).split())
         return [cells.get(h, "") for h in self.header]

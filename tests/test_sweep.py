@@ -104,6 +104,9 @@ def test_addresses_write_the_tables_they_name():
     # dt = "auto" follows the varied number of modes: pi / (10 omega_4)
     assert sc.dt == pytest.approx(math.pi / (10 * sc.beam.omega(4)), rel=1e-14)
     assert study.n_v == 5
+    # a varied stream count sizes the per-oscillator columns by the largest case
+    grown = Study(data, {"stream[1].count": [1, 4]})
+    assert grown.n_v == 6 and "f_6_max" in grown.header and "f_7_max" not in grown.header
 
 
 def test_bad_addresses_are_refused_with_the_allowed_forms():
@@ -180,19 +183,20 @@ def test_interrupted_then_resumed_sweep_writes_the_same_file(serial, tmp_path):
         assert (part / name).read_bytes() == (full / name).read_bytes(), name
 
 
-def test_resume_skips_completed_cases(serial, tmp_path):
+def test_resume_skips_completed_cases_and_restores_case_order(serial, tmp_path):
     for name in ("cases.csv", "envelopes.jsonl", "study.json"):
         (tmp_path / name).write_bytes((serial[1] / name).read_bytes())
-    lines = (tmp_path / "cases.csv").read_text().splitlines(keepends=True)
-    marked = lines[2].split(",")
-    marked[4] = "12345.0"                                   # u_mid_max of case 1: a value no run gives
-    lines[2] = ",".join(marked)
-    del lines[4]                                            # case 3 missing
+    full = (tmp_path / "cases.csv").read_text().splitlines(keepends=True)   # header, cases 0..3
+    marked = full[4].split(",")
+    marked[4] = "12345.0"                                   # u_mid_max of case 3: a value no run gives
+    lines = full[:4] + [",".join(marked)]
+    del lines[2]                                            # case 1 missing: it is run again, after case 3
     (tmp_path / "cases.csv").write_text("".join(lines))
     res = sweep(small_paper(), GRID, out=tmp_path, resume=True, **OPTS)
     assert (res.ran, res.skipped) == (1, 3)
-    assert res.rows[1]["u_mid_max"] == 12345.0               # not run again
-    assert res.rows[3]["status"] == "ok"
+    assert res.rows[3]["u_mid_max"] == 12345.0               # not run again
+    # rows in case order again, case 1 as an uninterrupted sweep wrote it
+    assert (tmp_path / "cases.csv").read_text() == "".join(full[:4] + [",".join(marked)])
 
 
 def test_resume_refuses_another_study(tmp_path):
