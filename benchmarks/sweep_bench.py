@@ -8,7 +8,9 @@ number of steps, so cases/s is a fair rate. Each backend runs the same N cases (
 1,000, so the subset spans the range); the time for all 1,000 is extrapolated from N and labelled
 so. Wall times include starting the pool or the LocalCluster; "steady" is the rate after the first
 case came back. Envelopes (51 points) are on, figures off. All backends must write identical
-cases.csv files; the benchmark says whether they did.
+cases.csv files; the benchmark says whether they did. "CPUs" is the CPU time the cases took (summed
+over the workers) over the wall time: 1 for serial, up to N for N workers; below that the machine
+was busy with something else — the 1-minute load average before each run is printed next to it.
 
 Threads are measured too, once, to show why --workers uses processes: the reference engine holds
 the GIL in its per-step CasADi calls.
@@ -43,20 +45,24 @@ def speeds(cases: int) -> list[float]:
 def _timed_sweep(values, out: Path, engine: str, **backend) -> dict:
     from movosc.runtime.sweep import sweep
 
-    first = {}
+    first, cpu = {}, []
+    load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
 
-    def mark(_):
+    def mark(outcome):
         first.setdefault("t", time.perf_counter())
+        cpu.append(outcome["cpu_s"])
 
     res = sweep(None, {"speed": values}, out=out, progress=False, figures=False, engine=engine, on_case=mark,
                 **backend)
     wall = time.perf_counter() - t0
+    cpu = sum(cpu)
     n = len(values)
     steady = (n - 1) / (t0 + wall - first["t"]) if n > 1 and t0 + wall > first["t"] else float("nan")
     failed = len(res.failed)
     return {"cases": n, "wall_s": wall, "cases_per_s": n / wall, "steady_cases_per_s": steady,
-            "first_case_s": first["t"] - t0, "failed": failed,
+            "first_case_s": first["t"] - t0, "failed": failed, "cpu_s": cpu, "cpus_busy": cpu / wall,
+            "loadavg_1min_before": load0, "loadavg_1min_after": os.getloadavg()[0],
             "extrapolated_1000_s": (first["t"] - t0) + (FULL - 1) / steady if n < FULL else wall}
 
 
@@ -114,7 +120,7 @@ def run(cases: int | None = None, engine: str = "reference", workers: int = 2, d
 def _line(name: str, r: dict, n: int) -> str:
     extra = "" if n >= FULL else f"   1,000 cases ~ {r['extrapolated_1000_s']:.0f} s (extrapolated from {n})"
     return (f"{name:<16} {r['cases']:>6} {r['wall_s']:>9.2f} {r['cases_per_s']:>9.3f} {r['steady_cases_per_s']:>9.3f}"
-            f" {r['first_case_s']:>8.2f}{extra}")
+            f" {r['first_case_s']:>8.2f} {r['cpus_busy']:>6.2f} {r['loadavg_1min_before']:>5.1f}{extra}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -128,7 +134,8 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     print(f"sweep benchmark: paper example, speed = {SPEC} m/s (1,000 values), engine = {a.engine}, "
           f"{os.cpu_count()} CPUs")
-    print(f"{'backend':<16} {'cases':>6} {'wall [s]':>9} {'cases/s':>9} {'steady':>9} {'1st [s]':>8}")
+    print(f"{'backend':<16} {'cases':>6} {'wall [s]':>9} {'cases/s':>9} {'steady':>9} {'1st [s]':>8} {'CPUs':>6} "
+          f"{'load':>5}")
     run(a.cases, a.engine, a.workers, not a.no_dask, not a.no_threads, Path(a.out))
     return 0
 

@@ -219,9 +219,15 @@ def case_figures(result, options: CaseOptions) -> dict[str, Any]:
 
 
 def run_case(index: int, data: dict, options: CaseOptions) -> dict:
-    """Build, simulate and evaluate one case; never raises for a bad case (status "failed" instead)."""
+    """Build, simulate and evaluate one case; never raises for a bad case (status "failed" instead).
+
+    The outcome also carries the case's CPU time (cpu_s, for on_case callbacks and benchmarks; it is
+    not written to cases.csv, which stays deterministic)."""
+    import time
+
     from .simulate import simulate
 
+    cpu0 = time.process_time()
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ScenarioWarning)
@@ -237,9 +243,11 @@ def run_case(index: int, data: dict, options: CaseOptions) -> dict:
         envelope = None
         if options.envelope_points:
             envelope = env_mod.of_run(result, options.envelope_points, options.envelope_self_weight).to_record()
-        return {"case": index, "status": STATUS_OK, "figures": figures, "warnings": msgs, "envelope": envelope}
+        return {"case": index, "status": STATUS_OK, "figures": figures, "warnings": msgs, "envelope": envelope,
+                "cpu_s": time.process_time() - cpu0}
     except Exception as exc:  # a bad case is recorded, the study goes on
-        return {"case": index, "status": STATUS_FAILED, "error": f"{type(exc).__name__}: {exc}"}
+        return {"case": index, "status": STATUS_FAILED, "error": f"{type(exc).__name__}: {exc}",
+                "cpu_s": time.process_time() - cpu0}
 
 
 # --- the study -----------------------------------------------------------------------------------

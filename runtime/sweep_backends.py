@@ -116,7 +116,7 @@ def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
                 raise ScenarioError("--workers", workers, "-", "sets the size of --dask local only; an existing "
                                                                "cluster has the workers it has")
             try:
-                client = distributed.Client(address, timeout=30)
+                client = distributed.Client(address, timeout=10)
             except (OSError, TimeoutError) as exc:
                 raise ScenarioError("--dask", address, "-", f"cannot connect to a Dask scheduler there ({exc})") \
                     from None
