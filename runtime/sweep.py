@@ -51,6 +51,8 @@ from .sweep_spec import Parameter, format_value, parse_parameter, parse_spec, pa
 from .validation import ScenarioError, ScenarioWarning, choice, number
 
 STATUS_OK, STATUS_FAILED = "ok", "failed"
+OUTPUT_FILES = ("cases.csv", "envelopes.jsonl", "envelope.csv", "daf.png", "forces.png", "deck_acceleration.png",
+                "envelope.png")
 
 # figure columns of every case: (name, unit, meaning)
 CASE_COLUMNS = [
@@ -488,6 +490,13 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
         workers = number("--workers", workers, "-", integer=True, minimum=1)
     if in_flight is not None:
         in_flight = number("--in-flight", in_flight, "-", integer=True, minimum=1)
+    if dask is not None:
+        from .sweep_backends import _dask
+
+        _dask()    # a clear error now if the extra is missing, before any file is touched
+        if dask != "local" and workers is not None:
+            raise ScenarioError("--workers", workers, "-", "sets the size of --dask local only; an existing "
+                                                           "cluster has the workers it has")
     done: dict[int, list[str]] = {}
     env_records: dict[int, dict] = {}
     paths: dict[str, Path] = {}
@@ -515,6 +524,9 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
         elif paths["cases"].exists() and not overwrite:
             raise ScenarioError("--out", str(out), "-", "already holds a sweep (cases.csv); pass --resume to "
                                                         "continue it or --overwrite to start again")
+        if not done:   # a fresh start: no stale outputs of an earlier sweep in this folder
+            for name in OUTPUT_FILES:
+                (out / name).unlink(missing_ok=True)
         _atomic_write(paths["study"], json.dumps(described, indent=2) + "\n")
         _atomic_write(paths["cases"], "".join(_csv_line(r) for r in [study.header] + [done[i] for i in sorted(done)]))
         if options.envelope_points:

@@ -5,12 +5,14 @@ dicts of `sweep.run_case` as they complete (not in case order). At most `in_flig
 submitted at any time, so a study of thousands of cases neither floods a Dask scheduler nor holds
 thousands of pending futures; the next case is submitted when one completes.
 
-Choice of local parallelism (measured on the paper's example, see benchmarks/sweep_bench.py):
-the reference engine calls CasADi once per time step from Python and holds the GIL, so two threads
-run no faster than one; processes scale. Processes start from a `forkserver` context where the
-platform has one (workers fork from a server that has already imported movosc, so a pool starts in
-a fraction of a second) and from `spawn` elsewhere; never plain `fork` (unsafe with threads in the
-parent, e.g. a Dask client or a BLAS pool). Each worker loads and verifies the generated kernels
+Choice of local parallelism, by measurement on the paper's example (benchmarks/sweep_bench.py,
+2 CPUs): the reference engine calls CasADi once per time step from Python and holds the GIL, so
+two threads ran at 0.48-0.54 x the serial rate (contention, no overlap); processes are what scales.
+They start from a `forkserver` context where the platform has one: a 2-worker pool returned its
+first result after 0.7 s the first time (server start + import) and 0.09 s afterwards, against
+1.0-1.1 s every time with `spawn`, which is the fallback elsewhere. Never plain `fork` (unsafe with
+threads in the parent, e.g. a Dask client or a BLAS pool). A CasADi `map` over cases with threads
+needs a whole-run CasADi function; worth measuring again once the compiled engine provides one. Each worker loads and verifies the generated kernels
 once, in its initializer; Dask workers load them on their first case (generated.load is cached
 per process).
 """
