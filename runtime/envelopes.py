@@ -1,9 +1,10 @@
-"""Envelopes along the span: max and min over time of deflection and bending moment, where and when.
+"""Envelopes along the span: max and min over time of deflection, bending moment and deck acceleration.
 
 For z on a grid over [0, l_b] (51 points by default):
 
     u_b(z, t) = phi_b(z)^T q_b(t)                              [m], positive downward (Eq. 4)
     M_b(z, t) = -E_b J_b u_b''(z, t) = -E_b J_b phi_b''(z)^T q_b(t)   [N m]
+    a_b(z, t) = phi_b(z)^T q_b''(t)                            [m/s^2], positive downward
 
 With deflections positive downward, M_b > 0 is a **sagging** moment (tension at the bottom fibre):
 a beam bent down in the middle has u_b'' < 0 there. phi_b'' comes from the generated
@@ -23,8 +24,8 @@ import numpy as np
 
 from .design_checks import mode_shapes
 
-QUANTITIES = ("u", "M")            # deflection [m], bending moment [N m]
-UNITS = {"u": "m", "M": "N m"}
+QUANTITIES = ("u", "M", "a")       # deflection [m], bending moment [N m], deck acceleration [m/s^2]
+UNITS = {"u": "m", "M": "N m", "a": "m/s^2"}
 
 
 @dataclass
@@ -74,22 +75,36 @@ def span_points(length: float, points: int = 51) -> np.ndarray:
     return np.linspace(0.0, length, points)
 
 
-def fields(result, z: np.ndarray, self_weight: bool = False) -> dict[str, np.ndarray]:
-    """u_b(z, t) and M_b(z, t) at every node (N x len(z)), sagging moment positive."""
+def fields(result, z: np.ndarray, self_weight: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(times, {"u", "M", "a": values (len(times) x len(z))}), sagging moment positive.
+
+    The times are the nodes followed by the crossing nodes again: there the modal accelerations
+    jump, and the deck acceleration a_b(z, t) = phi_b(z)^T q_b'' takes both one-sided values
+    (u_b and M_b are continuous, the repeated rows change nothing for them).
+    """
     sc = result.scenario
+    tr = result.trajectory
+    nv = result.n_v
     q = result.q_beam
     if not self_weight:
         q = q - result.system.static_modal()[None, :]
+    idx = np.array(sorted(tr.left), dtype=int)
+    qdd = tr.a[:, nv:]
+    if idx.size:
+        q = np.vstack([q, q[idx]])
+        qdd = np.vstack([qdd, np.array([tr.left[i][1][nv:] for i in idx])])
     phi, ddphi = mode_shapes(sc, z)
-    return {"u": q @ phi.T + 0.0, "M": -sc.beam.bending_stiffness * (q @ ddphi.T) + 0.0}   # + 0.0: no -0.0
+    t = np.concatenate([tr.t, tr.t[idx]])
+    return t, {"u": q @ phi.T + 0.0, "M": -sc.beam.bending_stiffness * (q @ ddphi.T) + 0.0,   # + 0.0: no -0.0
+               "a": qdd @ phi.T + 0.0}
 
 
 def of_run(result, points: int = 51, self_weight: bool = False, z: np.ndarray | None = None) -> Envelope:
-    """The envelope of one run over its time nodes."""
+    """The envelope of one run over its time nodes (and the one-sided values at crossings)."""
     z = span_points(result.scenario.beam.length, points) if z is None else np.asarray(z, dtype=float)
-    t = result.t
+    t, arrays = fields(result, z, self_weight)
     values, times = {}, {}
-    for q, arr in fields(result, z, self_weight).items():
+    for q, arr in arrays.items():
         for kind, pick in (("max", np.argmax), ("min", np.argmin)):
             k = pick(arr, axis=0)      # first occurrence: the earliest time on ties
             values[f"{q}_{kind}"] = arr[k, np.arange(z.size)]

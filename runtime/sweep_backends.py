@@ -6,8 +6,9 @@ submitted at any time, so a study of thousands of cases neither floods a Dask sc
 thousands of pending futures; the next case is submitted when one completes.
 
 Choice of local parallelism, by measurement on the paper's example (benchmarks/sweep_bench.py,
-2 CPUs): the reference engine calls CasADi once per time step from Python and holds the GIL, so
-two threads ran at 0.48-0.54 x the serial rate (contention, no overlap); processes are what scales.
+2 CPUs): the reference engine calls CasADi once per time step from Python under the GIL, so two
+threads ran at 0.97-1.10 x the serial rate on an idle-enough machine (no useful overlap), while two
+processes or two Dask workers scale with the free CPUs.
 They start from a `forkserver` context where the platform has one: a 2-worker pool returned its
 first result after 0.7 s the first time (server start + import) and 0.09 s afterwards, against
 1.0-1.1 s every time with `spawn`, which is the fallback elsewhere. Never plain `fork` (unsafe with

@@ -126,10 +126,11 @@ def deck_acceleration(result, path: Path) -> Path:
 
 def envelope(result, path: Path) -> Path:
     env = result.envelope
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     what = "total" if env.self_weight else "traffic-induced (self weight excluded)"
     for ax, q, scale, label in ((axes[0], "u", 1e3, "deflection [mm] (positive downward)"),
-                                (axes[1], "M", 1e-3, "bending moment [kN m] (sagging positive)")):
+                                (axes[1], "M", 1e-3, "bending moment [kN m] (sagging positive)"),
+                                (axes[2], "a", 1.0, "deck acceleration [m/s^2]")):
         ax.plot(env.z, scale * env.values[f"{q}_max"], lw=1.2, label="max")
         ax.plot(env.z, scale * env.values[f"{q}_min"], lw=1.2, label="min")
         ax.fill_between(env.z, scale * env.values[f"{q}_min"], scale * env.values[f"{q}_max"], alpha=0.15)
@@ -138,7 +139,10 @@ def envelope(result, path: Path) -> Path:
         ax.legend(fontsize=7)
     axes[0].invert_yaxis()
     axes[0].set_title(f"envelopes over {len(result.table)} cases, {what}")
-    axes[1].set_xlabel("z [m]")
+    lim = result.study.options.limit.limit
+    for sign in (1, -1):
+        axes[2].axhline(sign * lim, color="C3", lw=0.8, ls=":")
+    axes[2].set_xlabel("z [m]")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)

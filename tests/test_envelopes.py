@@ -80,19 +80,42 @@ def test_envelope_deflection_is_the_results_deflection_history(crawl):
     assert np.array_equal(env.times["u_min"], result.t[hist.argmin(axis=0)])
 
 
+def test_envelope_acceleration_at_midspan_is_the_case_figure(tmp_path):
+    """The deck-acceleration envelope at l_b/2 and the a_mid_max_abs column are two computations of one max."""
+    data = copy.deepcopy(PAPER)
+    data["analysis"]["modes"] = 3
+    res = sweep(data, {"speed": [40.0]}, after_exit=0.05, progress=False, envelope_points=0)
+    run = simulate(res.study.case_scenario(0))
+    env = envelopes.of_run(run, z=np.array([L / 2]))
+    peak = max(env.values["a_max"][0], -env.values["a_min"][0])
+    assert peak == pytest.approx(res.rows[0]["a_mid_max_abs"], rel=1e-12)
+    # a_b is the second time derivative of u_b: with Newmark's average acceleration the central
+    # difference of u over equal steps is exactly (a_k-1 + 2 a_k + a_k+1) / 4 (round-off: 1e-6 of peak)
+    t, f = envelopes.fields(run, np.array([L / 2]))
+    n = run.t.size
+    u, a = f["u"][:n, 0], f["a"][:n, 0]
+    h = np.diff(run.t)
+    events = set(run.trajectory.left)
+    ks = [k for k in range(1, n - 1) if abs(h[k] - h[k - 1]) < 1e-12 * h[k] and not {k - 1, k, k + 1} & events]
+    assert len(ks) > 0.9 * n
+    ks = np.array(ks)
+    fd = (u[ks + 1] - 2 * u[ks] + u[ks - 1]) / h[ks] ** 2
+    assert np.max(np.abs(fd - (a[ks - 1] + 2 * a[ks] + a[ks + 1]) / 4)) < 1e-6 * peak
+
+
 def test_sweep_envelope_is_the_extreme_over_the_case_envelopes_with_its_case(tmp_path):
     data = copy.deepcopy(PAPER)
     data["analysis"]["modes"] = 3
     res = sweep(data, {"speed": [25.0, 40.0, 60.0]}, out=tmp_path, after_exit=0.05, progress=False,
                 figures=False, envelope_points=21)
     runs = [envelopes.of_run(simulate(res.study.case_scenario(i)), 21) for i in range(3)]
-    for key in ("u_max", "M_max"):
+    for key in ("u_max", "M_max", "a_max"):
         stack = np.array([r.values[key] for r in runs])
         assert np.array_equal(res.envelope.values[key], stack.max(axis=0))
         assert np.array_equal(res.envelope.cases[key][1:-1], stack.argmax(axis=0)[1:-1])
         best = stack.argmax(axis=0)
         assert np.array_equal(res.envelope.times[key], np.array([runs[b].times[key][n] for n, b in enumerate(best)]))
-    for key in ("u_min", "M_min"):
+    for key in ("u_min", "M_min", "a_min"):
         assert np.array_equal(res.envelope.values[key], np.array([r.values[key] for r in runs]).min(axis=0))
     text = (tmp_path / "envelope.csv").read_text().splitlines()
     assert text[0].startswith("z,u_max,t_u_max,case_u_max") and len(text) == 22
@@ -100,8 +123,8 @@ def test_sweep_envelope_is_the_extreme_over_the_case_envelopes_with_its_case(tmp
 
 def test_combine_keeps_the_lowest_case_on_ties():
     z = np.array([0.0, 1.0])
-    mk = lambda v, t: envelopes.Envelope(z, {k: np.array(v) for k in ("u_max", "u_min", "M_max", "M_min")},  # noqa: E731
-                                         {k: np.array(t) for k in ("u_max", "u_min", "M_max", "M_min")})
+    keys = [f"{q}_{m}" for q in envelopes.QUANTITIES for m in ("max", "min")]
+    mk = lambda v, t: envelopes.Envelope(z, {k: np.array(v) for k in keys}, {k: np.array(t) for k in keys})  # noqa: E731
     env = envelopes.combine([(7, mk([1.0, 2.0], [0.1, 0.2])), (3, mk([1.0, 5.0], [0.3, 0.4]))])
     assert env.values["u_max"].tolist() == [1.0, 5.0] and env.cases["u_max"].tolist() == [3, 3]
     assert env.values["u_min"].tolist() == [1.0, 2.0] and env.cases["u_min"].tolist() == [3, 7]
