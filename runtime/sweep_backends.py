@@ -7,7 +7,7 @@ thousands of pending futures; the next case is submitted when one completes.
 
 Choice of local parallelism, by measurement on the paper's example (benchmarks/sweep_bench.py,
 2 CPUs): the reference engine calls CasADi once per time step from Python under the GIL, so two
-threads ran at 0.97-1.10 x the serial rate on an idle-enough machine (no useful overlap), while two
+threads ran at 0.94-1.10 x the serial rate (no useful overlap), while two
 processes or two Dask workers scale with the free CPUs.
 They start from a `forkserver` context where the platform has one: a 2-worker pool returned its
 first result after 0.7 s the first time (server start + import) and 0.09 s afterwards, against
