@@ -77,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
                     after_exit=args.after_exit, track=args.track, deck_limit=args.deck_limit,
                     envelope_points=args.envelope_points, envelope_self_weight=args.envelope_self_weight)
     except KeyboardInterrupt:
+        args.timing = False
         print(f"\nmovosc: interrupted after {done['n']} new case(s); the completed ones are in "
               f"{out / 'cases.csv'} — rerun with --resume to finish", file=sys.stderr)
         return EXIT_INTERRUPTED

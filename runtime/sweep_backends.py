@@ -20,9 +20,11 @@ per process).
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import signal
+import threading
 from collections.abc import Iterable, Iterator
 from concurrent import futures
 from typing import Any
@@ -88,6 +90,20 @@ def processes(tasks: Iterable[Task], run, workers: int, in_flight: int | None = 
         pool.shutdown(wait=not pending, cancel_futures=True)
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Ignore SIGINT while child processes start (an ignored signal stays ignored in a child; Python
+    then installs no KeyboardInterrupt handler there), so Ctrl-C stops the sweep, not the workers."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def _dask():
     try:
         from dask import distributed
@@ -111,8 +127,9 @@ def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
     try:
         if address == "local":
             n = workers or os.cpu_count() or 1
-            cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                               dashboard_address=None, silence_logs=logging.ERROR)
+            with _sigint_ignored():   # the workers inherit it: Ctrl-C is for this process to handle
+                cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                                   dashboard_address=None, silence_logs=logging.ERROR)
             client = distributed.Client(cluster)
         else:
             if workers is not None:
