@@ -51,6 +51,7 @@ from .sweep_spec import Parameter, format_value, parse_parameter, parse_spec, pa
 from .validation import ScenarioError, ScenarioWarning, choice, number
 
 STATUS_OK, STATUS_FAILED = "ok", "failed"
+RUN_OPTIONS = ("formulation", "impulses", "sigma", "engine")   # passed to simulate(), the same for every case
 OUTPUT_FILES = ("cases.csv", "envelopes.jsonl", "envelope.csv", "daf.png", "forces.png", "deck_acceleration.png",
                 "envelope.png")
 
@@ -249,7 +250,7 @@ def run_case(index: int, data: dict, options: CaseOptions) -> dict:
                 "cpu_s": time.process_time() - cpu0}
     except Exception as exc:  # a bad case is recorded, the study goes on
         return {"case": index, "status": STATUS_FAILED, "error": f"{type(exc).__name__}: {exc}",
-                "cpu_s": time.process_time() - cpu0}
+                "parameter": getattr(exc, "parameter", None), "cpu_s": time.process_time() - cpu0}
 
 
 # --- the study -----------------------------------------------------------------------------------
@@ -561,6 +562,10 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
     try:
         for outcome in outcomes:
             i = outcome["case"]
+            if outcome["status"] == STATUS_FAILED and outcome.get("parameter") in RUN_OPTIONS:
+                # a run option (not a case value) is refused: every case would fail the same way
+                raise ScenarioError(outcome["parameter"], getattr(options, outcome["parameter"]), "-",
+                                    outcome["error"].split(": ", 2)[-1])
             if outcome["status"] == STATUS_OK and outcome.get("envelope") is not None:
                 env_records[i] = outcome["envelope"]
                 if env_fh is not None:

@@ -117,6 +117,12 @@ def test_bad_addresses_are_refused_with_the_allowed_forms():
             Study(small_paper(), {address: [1.0]})
 
 
+def test_a_refused_run_option_stops_the_sweep_instead_of_failing_every_case(tmp_path):
+    with pytest.raises(ScenarioError, match="engine"):
+        sweep(small_paper(), {"speed": [30.0, 40.0]}, out=tmp_path, engine="no-such-engine", **OPTS)
+    assert len(read_rows(tmp_path / "cases.csv")) == 0
+
+
 # --- rows --------------------------------------------------------------------------------------------
 def test_sweep_rows_equal_the_corresponding_single_runs(serial):
     res, out = serial
