@@ -34,11 +34,14 @@ def _groups(result):
     study = result.study
     x, others = _axis(study)
     rows = [r for r in result.rows if r["status"] == "ok"]
-    keyf = lambda r: tuple(r[a] for a in others)  # noqa: E731
+    def rank(v):   # numbers by value, then anything else by its text
+        return (0, float(v), "") if isinstance(v, (int, float)) and not isinstance(v, bool) else (1, 0.0, str(v))
+
+    keyf = lambda r: tuple(rank(r[a]) for a in others)  # noqa: E731
     groups = []
-    for key, grp in itertools.groupby(sorted(rows, key=lambda r: (tuple(map(str, keyf(r))), r["case"])),
-                                      key=lambda r: tuple(map(str, keyf(r)))):
+    for _, grp in itertools.groupby(sorted(rows, key=lambda r: (keyf(r), r["case"])), key=keyf):
         grp = list(grp)
+        key = tuple(grp[0][a] for a in others)
         label = ", ".join(f"{a} = {v}" for a, v in zip(others, key)) if others else ""
         xs = np.array([r[x] for r in grp], dtype=float) if x else np.array([r["case"] for r in grp], dtype=float)
         order = np.argsort(xs, kind="stable")
@@ -91,15 +94,15 @@ def forces(result, path: Path) -> Path:
     x, groups = _groups(result)
     nv = result.study.n_v
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    single = len(groups) == 1
-    for i in range(1, nv + 1):
+    markers = "os^vD<>p"
+    legend = len(groups) <= MAX_LINES
+    for i in range(1, nv + 1):             # colour: oscillator; line: max solid, min dashed; marker: group
         for n, (label, xs, rows) in enumerate(groups):
-            color = f"C{(i - 1) % 10}" if single else f"C{n % 10}"
             for kind, ls in (("max", "-"), ("min", "--")):
                 ys = np.array([np.nan if r.get(f"f_{i}_{kind}") is None else r[f"f_{i}_{kind}"] for r in rows])
                 lab = f"f_{i} {kind}" + (f" ({label})" if label else "")
-                ax.plot(xs, 1e-3 * ys, ls, marker="o", ms=2.5, lw=1.0, color=color,
-                        label=lab if (single or nv * len(groups) * 2 <= 2 * MAX_LINES) else None)
+                ax.plot(xs, 1e-3 * ys, ls, marker=markers[n % len(markers)], ms=2.5, lw=1.0,
+                        color=f"C{(i - 1) % 10}", label=lab if legend else None)
     ax.axhline(0.0, color="C3", lw=1.0, label="contact loss below 0")
     ax.set_ylabel("interaction force [kN] (positive pressing on the deck)")
     ax.set_title("peak interaction forces")
