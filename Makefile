@@ -30,6 +30,9 @@ check-generated: venv  ## fail if regenerating would change generated/
 paper: venv  ## the paper's Section 5 study (six variants, Figs. 4-6, REPORT.md) into out/paper
 	$(BIN)/movosc paper --out $(OUT)/paper
 
+verify: venv  ## verification report against closed forms and physical laws → out/verify/REPORT.md
+	$(BIN)/movosc verify --out $(OUT)/verify
+
 bench: venv  ## speed and scaling benchmarks (not part of make test)
 	$(BIN)/python -m benchmarks.run --out $(OUT)/bench
 
