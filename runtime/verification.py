@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import time
 import traceback
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -22,6 +23,7 @@ from typing import Callable
 import numpy as np
 
 from .model import Scenario
+from .validation import ScenarioWarning
 
 
 @dataclass
@@ -222,7 +224,8 @@ class Report:
             "`runtime/verification_truth.py` (closed forms, the elementary beam formula, a separate "
             "moving-mass integrator) or with a physical law (energy, symmetry, convergence order). "
             "Every tolerance is derived in its section from the integration error, the modal truncation "
-            "or round-off; none was widened to make a row pass. Run it with `make verify` or "
+            "or round-off; none was widened to make a row pass. Warnings movosc raised for the scenarios are "
+            "listed at the end of each section, with the reason they are expected. Run it with `make verify` or "
             "`movosc verify --out DIR`.", "",
             "## Summary", "", self.summary_table(), ""]
         body = []
@@ -260,11 +263,16 @@ def run(out: Path | None, families: list[str] | None = None, engine: str = "refe
         fam = FAMILIES[key]
         ctx.section = Section(key, fam.title)
         ts = time.perf_counter()
-        try:
-            fam.run(ctx)
-        except Exception as exc:  # a crash is a failure with its reason in the report
-            ctx._add("family ran to completion", "no exception", f"{type(exc).__name__}: {exc}", "–", "–", False)
-            ctx.note("```\n" + traceback.format_exc() + "```")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ScenarioWarning)
+            try:
+                fam.run(ctx)
+            except Exception as exc:  # a crash is a failure with its reason in the report
+                ctx._add("family ran to completion", "no exception", f"{type(exc).__name__}: {exc}", "–", "–", False)
+                ctx.note("```\n" + traceback.format_exc() + "```")
+        seen = list(dict.fromkeys(str(w.message) for w in caught if issubclass(w.category, ScenarioWarning)))
+        if seen:
+            ctx.note("*Warnings movosc raised for these scenarios (each once):*\n\n" + "\n".join(f"- {m}" for m in seen))
         ctx.section.seconds = time.perf_counter() - ts
         sections.append(ctx.section)
         if echo is not None:

@@ -221,6 +221,10 @@ much for a DAF error at the tolerance.
 **Finding.** The full series has its maximum DAF ≈ 1.732 at α ≈ 0.62; the often quoted
 1.743 is the one-mode approximation (0.9855 × max η₁), which this series reproduces when truncated
 to one mode (1.7429 at α = 0.62).
+
+movosc warns that Δt = T₁/{per_period} leaves about 5 steps per period of mode {modes} (10 at Δt/2). Intended:
+mode {modes} carries 1/{modes ** 4} of the static deflection, and the Richardson rows show that the peaks do not
+depend on how well it is resolved.
 """)
     ctx.note("<details><summary>DAF at every speed</summary>\n\n" + "\n".join(table) + "\n\n</details>")
 
@@ -327,6 +331,10 @@ a-priori truncation bound Σ_(j>{modes}) 2Pl³/(π⁴EJ j⁴)|sin(jπ/2)| / max 
 midspan, so that row is sharp. Force: f − m g = −m ü_a, and the mass follows the wheel, whose
 acceleration is at most ω_j² times the free-vibration amplitude α/j of each mode, summed:
 (96/π⁴) α H_n ω₁² u_st/g + (πv/l)² u_st/g = {tol_f:.1e} (a loose bound; it holds from entry to exit).
+
+movosc warns that Δt = T₁/10 leaves 0.4 steps per period of mode 5. That is intended here: at α = 1e-3 every
+mode responds quasi-statically, and average acceleration is unconditionally stable and reproduces a static
+response exactly; the rows above measure the result.
 """)
 
 
@@ -583,5 +591,8 @@ Ratios of two peaks: twice that.
 "No build-up" is stated relative to the resonant case: the growth from N = {n_lo} to {n_hi} must be below a tenth of
 the resonant growth ({growth_res:.3f}). Interaction: replacing the forces by the paper's oscillator 2 (same weight)
 lowers the resonant peak — the oscillators detune the bridge (added mass) and dissipate energy through their
-dashpots; the statement checked is the inequality, with the two values shown.
+dashpots; the statement checked is the inequality, with the two values shown. At this resonant speed
+(v = f₁ l_b = {tb.f1 * beam.length:.0f} m/s) the oscillators leave the deck with a large vertical velocity (the wheel
+velocity jumps by v ∂u/∂z at the support), and movosc warns that some of them would lift off *on the rigid
+approach after exit*; that does not affect the beam.
 """)

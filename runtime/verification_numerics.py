@@ -116,13 +116,15 @@ def energy(ctx: Context) -> None:
     tb = truth_beam(beam0)
     T1 = 1 / tb.f1
     periods = 20 if not ctx.fast else 5
-    h = T1 / 100
+    h = T1 / 300  # 12 steps per period of mode 5 (movosc advises at least 10)
     L = beam0.length
 
     def standing(damped: bool) -> Scenario:
         beam = paper_beam(0.02 if damped else 0.0, self_weight=True)
-        oscs = (Oscillator(9840.0, 7.07e6, 5.28e4 if damped else 0.0, TimeLaw(0.0, 0.0, 0.0, 0.3 * L)),
-                Oscillator(3280.0, 6.54e6, 1.46e4 if damped else 0.0, TimeLaw(0.0, 0.0, 0.0, 0.62 * L)))
+        # near the supports, where the self-weight sag under the wheel is smaller than the spring's
+        # static compression: the released springs stay in compression (no contact loss)
+        oscs = (Oscillator(9840.0, 7.07e6, 5.28e4 if damped else 0.0, TimeLaw(0.0, 0.0, 0.0, 0.2 * L)),
+                Oscillator(3280.0, 6.54e6, 1.46e4 if damped else 0.0, TimeLaw(0.0, 0.0, 0.0, 0.08 * L)))
         return Scenario(beam, oscs, Analysis(modes=5, t_start=0.0, t_end=periods * T1, dt=h, gravity=G))
 
     s0 = standing(False)
@@ -164,7 +166,7 @@ def energy(ctx: Context) -> None:
         a = ax[0, 0]
         for form, st in (("absolute", "C0-"), ("relative", "C1--")):
             t, e = hist[form]
-            a.semilogy(t / T1, np.abs(e) + 1e-18, st, lw=0.7, label=form)
+            a.semilogy(t / T1, np.maximum.accumulate(np.abs(e)) + 1e-18, st, lw=1.2, label=f"{form} (running max)")
         a.axhline((len(t) - 1) * EPS, color="C3", ls="--", lw=0.8, label="tolerance N ε")
         a.set_ylim(1e-18, 1e-10)
         a.set_xlabel("t / T₁")
@@ -179,14 +181,14 @@ def energy(ctx: Context) -> None:
         a.set_ylabel("/ largest energy term")
         a.set_title("damped: monotone decrease, equal to the dissipated work")
         a.legend(fontsize=8)
-        fig.suptitle("two oscillators released on the deck (self-weight on, 5 modes, Δt = T₁/100)", fontsize=10)
+        fig.suptitle("two oscillators released on the deck (self-weight on, 5 modes, Δt = T₁/300)", fontsize=10)
         fig.tight_layout()
         ctx.save(fig, "energy")
     ctx.note(f"""
 **Setup.** The paper's beam with its self-weight, 5 modes, both oscillators of the paper standing on the deck
-(speed 0, at 0.3 l_b and 0.62 l_b), released from the initial state of Eq. (26) — beam in its self-weight
-state, masses in their static position on rigid ground — so that they fall onto the deck and vibrate.
-{periods} T₁ at Δt = T₁/100. With zero speed the matrices are constant, and for c = 0 the system is
+(speed 0, at 0.2 l_b and 0.08 l_b, where the springs stay in compression), released from the initial state
+of Eq. (26) — beam in its self-weight state, masses in their static position on rigid ground — so that they
+settle onto the deck and vibrate. {periods} T₁ at Δt = T₁/300. With zero speed the matrices are constant, and for c = 0 the system is
 conservative.
 
 **Truth.** The energy written from the physical variables with mode shapes, frequencies and the
@@ -438,6 +440,11 @@ stiff suspension the force involves u'' under the wheel (Σ j⁻², n_b⁻¹) �
 section, where the force only converges once ω_v exceeds the highest retained beam frequency.
 Ranges for the orders: ±0.2 about the theoretical value where asymptotic, [0.5, 1.5] for the first-order
 case, [1.5, 2.5] for the forces at these σ (still pre-asymptotic: 1.35 → 1.9 → 1.75 over the pairs).
+
+movosc warns about the coarsest steps of the Δt study (5 steps per period of mode 5 at 4 π/(10 ω₅); the
+orders use the three finest) and about the modal study, where n_b up to {nref} shares one Δt: there the high
+modes are far from resolved in time, which is why that study compares truncations at a fixed Δt rather than
+claiming time accuracy for them (they respond quasi-statically, which average acceleration reproduces).
 """)
 
 
