@@ -54,4 +54,4 @@ def test_help_documents_units():
 def test_bad_option_is_one_line_and_nonzero(capsys):
     assert cli.main(["run", "--modes", "0", "--out", "/tmp/movosc-never"]) == 2
     err = capsys.readouterr().err
-    assert "analysis.modes" in err and "0" in err and "Traceback" not in err
+    assert "--modes" in err and "0" in err and "Traceback" not in err

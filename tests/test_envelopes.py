@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 
 import numpy as np
 import pytest
 
-from movosc.runtime import Scenario, simulate
+from movosc.runtime import Scenario, ScenarioWarning, simulate
 from movosc.runtime import envelopes
 from movosc.runtime.paper import PAPER
 from movosc.runtime.sweep import sweep
@@ -24,7 +25,10 @@ def crawl():
     """A 1 t oscillator crawling over the unloaded beam at alpha = c / (2 f_1 l) = 0.002, zeta_b = 0.3.
 
     The residual dynamic response of such a crossing is of order alpha (0.2%) of the static one
-    before damping; 500 steps over the crossing move the load by l/500 per step.
+    before damping; 500 steps over the crossing move the load by l/500 per step. That step is far
+    coarser than the periods of the higher modes and of the oscillator, on purpose (movosc warns):
+    the load varies slowly, and Newmark's average acceleration then gives the static response of
+    every mode without resolving its period.
     """
     n, m = 5, 1000.0
     k = m * (20 * W1) ** 2
@@ -34,7 +38,9 @@ def crawl():
                          self_weight=False),
             "analysis": dict(modes=n, t_start=-0.05 * T, t_end=1.05 * T, dt=T / 500),
             "oscillator": [dict(mass=m, stiffness=k, damping=math.sqrt(k * m), speed=c)]}
-    return simulate(Scenario.from_dict(data)), c
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ScenarioWarning)   # the coarse step, see above
+        return simulate(Scenario.from_dict(data)), c
 
 
 def static_influence(z: np.ndarray, a: np.ndarray, n: int, P: float):
