@@ -17,7 +17,7 @@ from pathlib import Path
 from .validation import ScenarioError, ScenarioWarning
 
 # subcommand modules (movosc.runtime.<name>); each defines add_parser(subparsers)
-COMMANDS = ["cli_run", "cli_paper", "cli_verify", "cli_sweep"]
+COMMANDS = ["cli_run", "cli_paper", "cli_verify", "cli_sweep", "cli_sensitivity"]
 
 
 def _format_warning(message, category, filename, lineno, line=None):

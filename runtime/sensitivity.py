@@ -410,10 +410,12 @@ class Sensitivities:
     dt_dtheta: np.ndarray | None = None         # (N, len(wrt)): how the nodes move
 
     def elasticity(self, response: str) -> np.ndarray:
-        """d ln Y / d ln P."""
+        """d ln Y / d ln P (NaN where Y or P is zero: a log-derivative is undefined there)."""
         y = self.values[response]
         p = np.array([w.value for w in self.wrt])
-        return self.derivatives[response] * p / y if y != 0 else np.full(len(p), np.nan)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            el = self.derivatives[response] * p / y
+        return np.where((p == 0) | (y == 0), np.nan, el)
 
     def table(self) -> list[dict]:
         rows = []
