@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out
 
-.PHONY: venv demo test generate check-generated bench verify paper clean
+.PHONY: venv demo test generate check-generated bench verify paper clean bench-sweep
 
 venv: $(STAMP)
 
@@ -30,8 +30,14 @@ check-generated: venv  ## fail if regenerating would change generated/
 paper: venv  ## the paper's Section 5 study (six variants, Figs. 4-6, REPORT.md) into out/paper
 	$(BIN)/movosc paper --out $(OUT)/paper
 
+verify: venv  ## verification report against closed forms and physical laws → out/verify/REPORT.md
+	$(BIN)/movosc verify --out $(OUT)/verify
+
 bench: venv  ## speed and scaling benchmarks (not part of make test)
 	$(BIN)/python -m benchmarks.run --out $(OUT)/bench
+
+bench-sweep: venv  ## sweep throughput: serial vs --workers 2 vs --dask local (paper example, 1,000 speeds)
+	$(BIN)/python -m benchmarks.sweep_bench --out $(OUT)/bench
 
 clean:
 	rm -rf $(OUT) build *.egg-info .pytest_cache
