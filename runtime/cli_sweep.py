@@ -43,7 +43,8 @@ def add_parser(sub) -> None:
     p.add_argument("--formulation", choices=FORMULATIONS, default="absolute")
     p.add_argument("--impulses", choices=IMPULSES, default="exact", help="relative formulation only")
     p.add_argument("--sigma", type=float, metavar="RATIO", help="Gaussian impulses: sigma/l_b [-]")
-    p.add_argument("--engine", default="reference", help="integration engine of simulate() (default: reference)")
+    p.add_argument("--engine", default="auto", help="integration engine of simulate(): auto (default, = compiled), "
+                   "compiled or reference")
     p.add_argument("--after-exit", type=float, metavar="S",
                    help="end each case S seconds after the last oscillator leaves the span (overrides "
                         "analysis.t_end; use it when the speed varies)")

@@ -93,7 +93,7 @@ class CaseOptions:
     formulation: str = "absolute"
     impulses: str = "exact"
     sigma: float | None = None
-    engine: str = "reference"
+    engine: str = "auto"               # simulate()'s default: the compiled engine
     after_exit: float | None = None    # [s] end each case this long after the last oscillator leaves the span
     track: str = "ballasted"           # EN 1990 A2 deck-acceleration limit: ballasted 3.5, direct 5 m/s^2
     deck_limit: float | None = None    # [m/s^2] overrides the track's limit
