@@ -65,6 +65,13 @@ ENGINE_VERSION = 1
 # --- layout of the per-step input u, the state and the parameters ----------------------------------
 @dataclass(frozen=True)
 class Layout:
+    """Where things sit in the step's vectors, for n_b modes and n_s slots.
+
+    state = [x; v; a], each n = n_s + n_b long: the slot oscillators first, then the modes (as in
+    assembly.System). u (one column per node) = [h, event flag, then each of SLOT_FIELDS for all
+    n_s slots]. par (constant) = [omega2, xi, p_static (n_b each), l_b, rhoA, g, beta, gamma].
+    """
+
     n_b: int
     n_s: int
 
@@ -429,6 +436,20 @@ def library(formulation: str, n_b: int, n_s: int, cache_dir: str | os.PathLike |
     names = chunk_names(f"movosc_{TAGS[formulation]}_run") + chunk_names("movosc_bank_run")
     return native.load(key_data(formulation, n_b, n_s, how), names,
                        lambda: _build_engine(formulation, n_b, n_s, how), cache_dir)
+
+
+def prepare(scenario, formulation: str = "absolute", impulses: str = "exact", sigma: float | None = None,
+            cache_dir: str | os.PathLike | None = None) -> native.Library:
+    """Build (or load) the compiled engine a run of `scenario` needs, e.g. before timing it.
+
+    sigma: the Gaussian impulses' standard deviation in metres (as integrate() takes it).
+    """
+    from . import grid as grid_mod
+
+    a = scenario.analysis
+    g = grid_mod.build(a.t_start, a.t_end, scenario.dt, scenario.crossings(), instants=scenario.rest_instants())
+    gauss = sigma if (formulation == "relative" and impulses == "gauss") else None
+    return library(formulation, scenario.n_modes, slots.plan(scenario, g, gauss).n_slots, cache_dir)
 
 
 # --- driver --------------------------------------------------------------------------------------------

@@ -135,6 +135,7 @@ def test_cache_reuses_an_unchanged_structure_and_rebuilds_a_changed_one(tmp_path
     g = _grid(s)
     assert slots.plan(s, g).n_slots == 1
     compiled.integrate(system, g, cache_dir=tmp_path)
+    assert not compiled.prepare(s, cache_dir=tmp_path).built
     assert len(entries()) == 1
     assert compiled.library("absolute", 3, 1, tmp_path).built        # more modes
     assert compiled.library("relative", 2, 1, tmp_path).built        # other formulation
