@@ -129,7 +129,8 @@ def _load(key_data, names, build, cc, key: str, root: Path) -> Library:
         try:
             funs = {n: ca.external(n, str(lib)) for n in names}
             info = json.loads((folder / "key.json").read_text())
-            os.utime(folder / "key.json")           # most recently used
+            now = time.time()                       # most recently used (a fine-grained stamp)
+            os.utime(folder / "key.json", (now, now))
             return Library(funs, True, folder, info=info)
         except Exception:  # a damaged entry (interrupted copy, foreign file): build it again
             shutil.rmtree(folder, ignore_errors=True)
