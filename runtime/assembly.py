@@ -131,6 +131,21 @@ class Parametric:
                               {**rows, "f_0": osc["o_f_0"], "P": cp["P"]})
 
     @cached_property
+    def outputs(self) -> ca.Function:
+        """Forces f and wheel displacements u_w (n_v) at one node from its kinematics and state.
+
+        f = f_0 + F_q x + F_qd v + F_qdd a (Eq. 50 / 29), u_w = P^T q_b; parameters are inputs,
+        so one (compiled) copy serves every run of this structure.
+        """
+        x = {k: self.sym.sym(k, self.n) for k in ("x", "v", "a")}
+        o = self.observation(**{k: self.inputs[k] for k in self.observation.name_in()})
+        f = o["f_0"] + ca.mtimes(o["F_q"], x["x"]) + ca.mtimes(o["F_qd"], x["v"]) + ca.mtimes(o["F_qdd"], x["a"])
+        u_w = ca.mtimes(o["P"].T, x["x"][self.n_v:])
+        names = [*KINEMATICS, "x", "v", "a", *self.parameter_names]
+        return ca.Function(f"movosc_{self.tag}_outputs_{self.n_b}_{self.n_v}",
+                           [self.inputs.get(k, x.get(k)) for k in names], [f, u_w], names, ["f", "u_w"])
+
+    @cached_property
     def constants(self) -> ca.Function:
         """(parameters) -> modal data (omega2, xi, p_static, dphi0, dphil; n_b) and the initial state x0."""
         x = self.inputs

@@ -49,7 +49,7 @@ import numpy as np
 
 from .. import generated
 from . import native, slots, structured
-from .assembly import TAGS, System
+from .assembly import TAGS, System, parametric
 from .grid import TimeGrid
 from .newmark import Kinematics, SimulationError, Trajectory, gaussian, snap_to_supports
 
@@ -436,6 +436,29 @@ def library(formulation: str, n_b: int, n_s: int, cache_dir: str | os.PathLike |
     names = chunk_names(f"movosc_{TAGS[formulation]}_run") + chunk_names("movosc_bank_run")
     return native.load(key_data(formulation, n_b, n_s, how), names,
                        lambda: _build_engine(formulation, n_b, n_s, how), cache_dir)
+
+
+COMPILE_OUTPUTS_FROM = 2000   # nodes: shorter runs evaluate the outputs in the virtual machine
+
+
+@lru_cache(maxsize=64)
+def _outputs_node(formulation: str, n_b: int, n_v: int, native_code: bool) -> ca.Function:
+    par = parametric(formulation, n_b, n_v)
+    if not native_code:
+        return par.outputs
+    from . import assembly
+
+    key = {"kind": "outputs", "formulation": formulation, "n_modes": n_b, "n_osc": n_v,
+           "assembly": hashlib.sha256(Path(assembly.__file__).read_bytes()).hexdigest(),
+           "kernels": generated.manifest().get("files")}
+    name = par.outputs.name()
+    return native.load(key, [name], lambda: [par.outputs])[name]
+
+
+def outputs_map(formulation: str, n_b: int, n_v: int, n_nodes: int) -> ca.Function:
+    """Assembly's per-node outputs (forces, wheel displacements) mapped over n_nodes; compiled to C
+    (cached like the engine) for long runs, where the virtual machine would cost ~3 us per node."""
+    return _outputs_node(formulation, n_b, n_v, n_nodes >= COMPILE_OUTPUTS_FROM).map(n_nodes)
 
 
 def prepare(scenario, formulation: str = "absolute", impulses: str = "exact", sigma: float | None = None,

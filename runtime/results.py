@@ -88,16 +88,13 @@ class Result:
 
     def _observe(self, t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray, side: float):
         """Output forces (len(t), n_v) and wheel displacements u_w (len(t), n_v)."""
-        N, nv, n = t.size, self.n_v, self.system.n
+        N, nv = t.size, self.n_v
         z, zd, zdd = self._kinematics(t, side)
-        fun = self.system.observation.map(N)
-        res = fun(z, zd, zdd, np.full((nv, N), side))
-        Fq, Fqd, Fqdd = (np.array(r).reshape(nv, n, N, order="F") for r in res[:3])
-        f0 = np.array(res[3]).reshape(nv, N, order="F")
-        P = np.array(res[4]).reshape(self.system.n_b, nv, N, order="F")
-        f = f0.T + sum(np.einsum("icn,nc->ni", F, y) for F, y in ((Fq, x), (Fqd, v), (Fqdd, a)))
-        u_w = np.einsum("bin,nb->ni", P, x[:, nv:])
-        return f, u_w
+        from .compiled import outputs_map
+
+        fun = outputs_map(self.formulation, self.system.n_b, nv, N)
+        res = fun(z=z, zd=zd, zdd=zdd, side=np.full((nv, N), side), x=x.T, v=v.T, a=a.T, **self.system.values)
+        return np.array(res["f"]).T, np.array(res["u_w"]).T
 
     @cached_property
     def _observed(self):

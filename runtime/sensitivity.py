@@ -430,8 +430,14 @@ class Sensitivities:
 
 
 def sensitivities(scenario: Scenario, wrt: list[str], of: list[str], formulation: str = "absolute",
-                  impulses: str = "exact", sigma: float | None = None) -> Sensitivities:
-    """d(responses)/d(parameters) of the computed solution (see the module docstring)."""
+                  impulses: str = "exact", sigma: float | None = None, timings: dict | None = None) -> Sensitivities:
+    """d(responses)/d(parameters) of the computed solution (see the module docstring).
+
+    `timings`, if given, receives the seconds spent building the graphs and evaluating them.
+    """
+    import time
+
+    t_start = time.perf_counter()
     wrts = [parse_wrt(a, scenario) for a in wrt]
     if len({w.address for w in wrts}) != len(wrts):
         raise ScenarioError("--wrt", ",".join(wrt), "-", "each parameter may appear once")
@@ -474,7 +480,10 @@ def sensitivities(scenario: Scenario, wrt: list[str], of: list[str], formulation
     if scalars:
         Y = ca.vertcat(*[exprs[k] for k in scalars])
         fun = ca.Function("movosc_sensitivity", [run.theta], [Y, ca.jacobian(Y, run.theta)])
+        t_built = time.perf_counter()
         yv, J = (np.array(x) for x in fun(theta0))
+        if timings is not None:
+            timings.update(build=t_built - t_start, evaluate=time.perf_counter() - t_built, function=fun)
         for k, name in enumerate(scalars):
             out_vals[name] = float(yv[k, 0])
             out_der[name] = J[k, :].ravel()
