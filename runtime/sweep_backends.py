@@ -52,7 +52,14 @@ def serial(tasks: Iterable[Task], run) -> Iterator[dict]:
         yield run(index, data, options)
 
 
+BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def _context():
+    # one BLAS thread per worker: the matrices are small, and threads of N workers only contend
+    # (measured: 1,000 paper cases with 2 workers, 26.6 s single-threaded against ~60 s default)
+    for var in BLAS_THREADS:
+        os.environ.setdefault(var, "1")
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
