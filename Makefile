@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out
 
-.PHONY: venv demo test generate check-generated bench verify paper clean bench-sweep
+.PHONY: venv demo test generate check-generated bench verify paper clean bench-sweep bench-sensitivity
 
 venv: $(STAMP)
 
@@ -41,3 +41,6 @@ bench-sweep: venv  ## sweep throughput: serial vs --workers 2 vs --dask local (p
 
 clean:
 	rm -rf $(OUT) build *.egg-info .pytest_cache
+
+bench-sensitivity: venv  ## cost of 3 responses x 10 parameter derivatives vs one simulation
+	$(BIN)/python -m benchmarks.sensitivity_bench --out $(OUT)/bench

@@ -51,13 +51,15 @@ def run(out: Path | None = None, compile_c: bool = False) -> dict:
     warnings.simplefilter("ignore")
     s = Scenario.paper_example()
     t_sim = _median(lambda: simulate(s, engine="reference"))
+    t_fast = _median(lambda: simulate(s, engine="compiled"))
     info: dict = {}
     sensitivities(s, WRT, OF, timings=info)
     fun = info["function"]
     theta0 = np.array([parse_wrt(a, s).value for a in WRT])
     t_vm = _median(lambda: fun(theta0), repeat=3)
     res = {"case": "paper example, 3 responses x 10 parameters",
-           "simulation_s": t_sim, "graph_build_s": info["build"], "vm_eval_s": t_vm, "vm_ratio": t_vm / t_sim}
+           "simulation_s": t_sim, "compiled_simulation_s": t_fast, "graph_build_s": info["build"], "vm_eval_s": t_vm,
+           "vm_ratio": t_vm / t_sim, "vm_ratio_vs_compiled_simulation": t_vm / t_fast}
     if not compile_c:
         res["compiled"] = ("skipped: the whole-run Jacobian of the paper example generates ~34 MB of C, which gcc -O2 "
                            "did not finish in 13 min; pass --compile to try")
@@ -74,9 +76,10 @@ def run(out: Path | None = None, compile_c: bool = False) -> dict:
     except Exception as exc:  # skipped, or no compiler: report and go on
         res["compile_error"] = str(exc)
         print(f"compiled C: {exc}")
-    print(f"one simulation (reference engine): {t_sim:.3f} s")
+    print(f"one simulation (reference engine): {t_sim:.3f} s;  compiled engine: {t_fast:.4f} s")
     print(f"graph build (once):                {info['build']:.3f} s")
-    print(f"3 x 10 derivatives, CasADi VM:     {t_vm:.3f} s  = {t_vm / t_sim:.1f} x one simulation (target <= 10 x)")
+    print(f"3 x 10 derivatives, CasADi VM:     {t_vm:.3f} s  = {t_vm / t_sim:.1f} x one reference simulation, "
+          f"{t_vm / t_fast:.0f} x one compiled simulation (target <= 10 x)")
     if "compiled_eval_s" in res:
         print(f"3 x 10 derivatives, compiled C:    {res['compiled_eval_s']:.3f} s  = {res['compiled_ratio']:.2f} x "
               f"(one-off C build {res['compile_s']:.1f} s; max rel. diff vs VM {res['compiled_max_rel_diff']:.1e})")
