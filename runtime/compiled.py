@@ -455,6 +455,7 @@ def _outputs_node(formulation: str, n_b: int, n_v: int, native_code: bool) -> ca
     return native.load(key, [name], lambda: [par.outputs])[name]
 
 
+@lru_cache(maxsize=64)
 def outputs_map(formulation: str, n_b: int, n_v: int, n_nodes: int) -> ca.Function:
     """Assembly's per-node outputs (forces, wheel displacements) mapped over n_nodes; compiled to C
     (cached like the engine) for long runs, where the virtual machine would cost ~3 us per node."""

@@ -72,18 +72,8 @@ class Converter:
             base, expo = e.args
             if base == -1:
                 return 1 - 2 * ca.fmod(self(expo), 2)
-            if expo == sp.Rational(1, 2):
-                return ca.sqrt(self(base))
-            if expo == -sp.Rational(1, 2):
-                return 1 / ca.sqrt(self(base))
-            if expo.is_Integer:
-                n = int(expo)
-                b = self(base)
-                if n == -1:
-                    return 1 / b
-                if n == 2:
-                    return b * b
-                return ca.constpow(b, n)
+            if expo.is_Integer or (expo.is_Rational and expo.q == 2):
+                return self._power(self(base), expo)
             return ca.power(self(base), self(expo))
         if isinstance(e, sp.Heaviside):
             return self.heaviside(self(e.args[0]))
@@ -96,6 +86,21 @@ class Converter:
                 out = v if out is None else ca.if_else(self._condition(cond), v, out)
             return out
         raise TypeError(f"no CasADi conversion for {type(e).__name__}: {e}")
+
+    @staticmethod
+    def _power(b: ca.SX, expo: sp.Rational) -> ca.SX:
+        """b^expo for integer and half-integer expo by multiplications and one sqrt (no pow() in C)."""
+        n2 = int(expo * 2)                 # expo = n2 / 2
+        whole, half = divmod(abs(n2), 2)
+        out = ca.sqrt(b) if half else None
+        if whole:
+            prod = b
+            for _ in range(whole - 1):
+                prod = prod * b
+            out = prod if out is None else out * prod
+        if out is None:
+            return ca.SX(1)
+        return 1 / out if n2 < 0 else out
 
     def _condition(self, c: sp.Basic) -> ca.SX:
         if c is sp.true:
