@@ -78,7 +78,7 @@ def _threads(values, engine: str, workers: int) -> dict:
     return {"cases": len(values), "wall_s": wall, "cases_per_s": len(values) / wall}
 
 
-def run(cases: int | None = None, engine: str = "reference", workers: int = 2, dask: bool = True,
+def run(cases: int | None = None, engine: str = "auto", workers: int = 2, dask: bool = True,
         threads: bool = True, out: Path | None = None) -> dict:
     """Run the benchmark; returns (and writes to out/sweep_bench.json) the measured figures."""
     if cases is None:
@@ -126,7 +126,7 @@ def _line(name: str, r: dict, n: int) -> str:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m benchmarks.sweep_bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--cases", type=int, help="cases per backend (default: 24 with the reference engine, else 1000)")
-    p.add_argument("--engine", default="reference", help="simulate(..., engine=...) (default: reference)")
+    p.add_argument("--engine", default="auto", help="simulate(..., engine=...) (default: auto, the compiled engine)")
     p.add_argument("--workers", type=int, default=2, help="processes / Dask workers (default 2)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster")
     p.add_argument("--no-threads", action="store_true", help="skip the threads measurement")
