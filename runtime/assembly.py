@@ -147,9 +147,11 @@ class Parametric:
 
     @cached_property
     def constants(self) -> ca.Function:
-        """(parameters) -> modal data (omega2, xi, p_static, dphi0, dphil; n_b) and the initial state x0."""
+        """(parameters) -> modal data (omega2, xi, p_static, dphi0, dphil; n_b), the oscillator-only
+        coefficients (prefixed osc_; n_v each) and the initial state x0."""
         x = self.inputs
         modal = self._beam(x)
+        modal.update({f"osc_{k}": v for k, v in self._oscillator(x).items()})
         x0 = ca.vertcat(self.sym.zeros(self.n_v, 1), modal["p_static"] / modal["omega2"])
         if self.formulation == "relative":   # Eq. (49): the static sag sqrt(m) m g / k (offset of A.3)
             gam = generated.load("movosc_gamma").map(self.n_v)(
@@ -202,22 +204,15 @@ class System:
         self.parametric = parametric(self.formulation, self.n_b, self.n_v)
         self.values = parameter_values(s)
         self.beam_args = dict(l_b=s.beam.length, rhoA=s.beam.mass_per_length, g=s.analysis.gravity)
-        const = self.parametric.constants(**self.values)
-        self._x0 = np.asarray(const["x0"]).ravel()
-        self.modal = {k: np.asarray(v).ravel() for k, v in const.items() if k != "x0"}
+        const = {k: np.asarray(v).ravel() for k, v in self.parametric.constants(**self.values).items()}
+        self._x0 = const.pop("x0")
+        # constant oscillator-only coefficients (own diagonal, load, force), each of length n_v
+        self.oscillator = {k[4:]: v for k, v in const.items() if k.startswith("osc_")}
+        self.modal = {k: v for k, v in const.items() if not k.startswith("osc_")}
 
     @property
     def tag(self) -> str:
         return TAGS[self.formulation]
-
-    @cached_property
-    def oscillator(self) -> dict[str, np.ndarray]:
-        """Constant oscillator-only coefficients (own diagonal, load, force), each of length n_v."""
-        fun = generated.load(f"movosc_{self.tag}_oscillator").map(self.n_v)
-        zeros = np.zeros(self.n_v)
-        v = self.values
-        res = fun(z=zeros, zd=zeros, zdd=zeros, side=zeros, m_v=v["m_v"], c_v=v["c_v"], k_v=v["k_v"], **self.beam_args)
-        return {k: np.asarray(val).ravel() for k, val in res.items()}
 
     @cached_property
     def matrices(self) -> ca.Function:

@@ -211,7 +211,6 @@ def _g(x: float, digits: int = 4) -> str:
 def report_markdown(study: Study, figures: dict[str, str] | None = None) -> str:
     """REPORT.md: the stated quantities of Section 5, the peak table and the differences."""
     sc = study.scenario
-    L = sc.beam.length
     n_nodes = study.reference.t.size
     out = ["# The paper's Section 5 study" + (f" — {sc.title}" if sc.title else ""), "",
            f"{sc.n_modes} modes, t = {sc.analysis.t_start:g} .. {sc.analysis.t_end:g} s, dt = {sc.dt:.6g} s "

@@ -32,9 +32,8 @@ import numpy as np
 
 from .. import generated
 from . import grid as grid_mod
-from .assembly import KINEMATICS, OSCILLATOR_PARAMETERS, Parametric, parametric, parameter_values
+from .assembly import Parametric, parametric
 from .model import Scenario
-from .newmark import gaussian
 from .validation import ScenarioError, choice
 
 OSC_KEYS = {"mass": "kg", "stiffness": "N/m", "damping": "N s/m", "speed": "m/s", "entry_time": "s",
@@ -163,17 +162,18 @@ class SymbolicScenario:
         v, a = o["speed"], o["acceleration"]
         r = ca.sqrt(v * v - 2 * a * c)
         cands = [(-v - r) / a, (-v + r) / a]
-        nominal = [float(ca.evalf(ca.substitute(x, self._theta, ca.MX(self._theta0)))) for x in cands]
+        # the branch is the root that the nominal law (plain floats) puts at the nominal crossing
+        zs0 = 0.0 if support == 0.0 else self.scenario.beam.length
+        c0 = law.anchor(self.scenario.beam.length) - zs0
+        r0 = math.sqrt(max(law.speed ** 2 - 2 * law.acceleration * c0, 0.0))
+        nominal = [(-law.speed - r0) / law.acceleration, (-law.speed + r0) / law.acceleration]
         k = int(np.argmin([abs(law.entry_time + s - t_nominal) for s in nominal]))
         return o["entry_time"] + cands[k]
 
     def _varies(self, i: int, key: str) -> bool:
         return not self.osc[i][key].is_constant()
 
-    _theta: ca.MX | None = None
-    _theta0: ca.DM | None = None
-
-    def kinematics(self, i: int, t: ca.MX, moving: bool, accelerating_now: bool):
+    def kinematics(self, i: int, t: ca.MX, moving: bool):
         """z, z', z'' of oscillator i at time t (the phase, moving or at rest, fixed nominally)."""
         o, law = self.osc[i], self.scenario.oscillators[i].law
         if law.rest_instant() is None and not self._varies(i, "acceleration"):
@@ -182,7 +182,7 @@ class SymbolicScenario:
         s = (t if moving else self.rest_instant(i)) - o["entry_time"]
         z = self.anchor(i) + o["speed"] * s + 0.5 * o["acceleration"] * s * s
         zd = o["speed"] + o["acceleration"] * s
-        return z, zd, o["acceleration"] * (1.0 if accelerating_now else 0.0)
+        return z, zd, o["acceleration"] * (1.0 if moving else 0.0)
 
 
 # --- the differentiable run -----------------------------------------------------------------------
@@ -278,7 +278,6 @@ def build_run(scenario: Scenario, wrts: list[Wrt], formulation: str = "absolute"
     system = parametric(formulation, nb, nv)
     theta = ca.MX.sym("theta", len(wrts))
     sym = SymbolicScenario(scenario, wrts, theta)
-    sym._theta, sym._theta0 = theta, ca.DM([w.value for w in wrts])
     params = sym.parameters()
     dt0 = scenario.dt
     if a.dt == "auto":
@@ -311,7 +310,7 @@ def build_run(scenario: Scenario, wrts: list[Wrt], formulation: str = "absolute"
         kind, what = sources[n]
         for i, law in enumerate(laws):
             moving = bool(law.moving(float(g.t[n]), side)) if law.rest_instant() is not None else True
-            z, zd, zdd = sym.kinematics(i, t[n], moving, moving)
+            z, zd, zdd = sym.kinematics(i, t[n], moving)
             if kind == "cross" and what[0] == i:
                 z = ca.MX(0.0) if what[1] == 0.0 else sym.beam["length"]   # exactly on the support
             zs.append(z)

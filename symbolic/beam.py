@@ -79,9 +79,9 @@ def point_force_projection(test: GenericMode, z: sp.Symbol) -> sp.Expr:
     """Modal weight of a unit point force at z: integral of phi_j(x) delta(x - z) over the span.
 
     Eq. (1) -> (5). SymPy returns phi_j(z) times steps that equal the window chi_b(z) exactly
-    (U(l_b - z) - U(-z) = U(z) - U(z - l_b), including U(0) = 1/2 at both supports). The load of
-    Eq. (1) carries a window of its own, so the product is chi_b^2 phi_j; chi_b^2 = chi_b wherever
-    phi_j(z) != 0, and the paper's Eq. (5) form chi_b phi_j is returned.
+    (U(l_b - z) - U(-z) = U(z) - U(z - l_b), including U(0) = 1/2 at both supports); the steps are
+    returned rewritten as U(z - c). The load of Eq. (1) carries a window of its own, so the modal
+    force is chi_b^2 phi_j, and chi_b^2 = chi_b wherever phi_j(z) != 0: the paper's Eq. (5).
     """
     x = sp.Symbol("x", real=True)
     weight = sp.integrate(test.phi(x) * sp.DiracDelta(x - z), (x, 0, l_b))
@@ -89,9 +89,7 @@ def point_force_projection(test: GenericMode, z: sp.Symbol) -> sp.Expr:
     # U(-a) = 1 - U(a) with U(0) = 1/2: bring every step to the form U(z - c) and compare with the window
     steps = steps.replace(lambda e: isinstance(e, sp.Heaviside) and sp.diff(e.args[0], z) == -1,
                           lambda e: 1 - sp.Heaviside(-e.args[0]))
-    if sp.expand(steps - window(z)) != 0:
-        raise AssertionError(f"unexpected projection of a point force: {weight}")
-    return window(z) * test.phi(z)
+    return sp.expand(steps) * test.phi(z)
 
 
 # --- simply supported sine modes -------------------------------------------------------------

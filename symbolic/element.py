@@ -21,7 +21,9 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from .beam import window
+from functools import lru_cache
+
+from .beam import point_force_projection, window
 from .kinematics import Chain
 from .wheel import D0, D1, at_point, m_v, q_k, test, z
 
@@ -42,7 +44,7 @@ class Element:
     @property
     def residual_b(self) -> sp.Expr:
         """Beam row j: the oscillator's modal force, Eq. (5), moved to the left-hand side."""
-        return sp.expand(-window(z[0]) * test.phi(z[0]) * self.force)
+        return sp.expand(-_projection() * self.force)
 
     def dofs(self) -> dict[str, Chain]:
         return {"v": self.osc, "b": q_k}
@@ -103,6 +105,12 @@ class Element:
             if sp.expand(expr - weight * fac) != 0:
                 raise AssertionError(f"beam block {name} does not factor as P_j x force")
         return forces
+
+
+@lru_cache(maxsize=1)
+def _projection() -> sp.Expr:
+    """Weight of the point force on test mode j: Eq. (1) projected on phi_j (Eq. 5), by SymPy."""
+    return point_force_projection(test, z[0])
 
 
 def split_deltas(expr: sp.Expr) -> dict[str, sp.Expr]:

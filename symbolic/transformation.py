@@ -16,7 +16,7 @@ import sympy as sp
 from .beam import g, window
 from .kinematics import sift, total_derivative
 from .system import assemble, instance
-from .wheel import _markers, at_point, c_v, k_v, m_v, q_k, trial, z
+from .wheel import _markers, at_point, k_v, m_v, trial, z
 
 
 def derive() -> dict[str, sp.Expr]:

@@ -175,5 +175,5 @@ def test_sine_mode_properties_match_eqs_6_and_12():
 
 def test_point_force_projection_is_the_window_times_the_mode():
     z = sp.Symbol("z", real=True)
-    w = beam.point_force_projection(beam.GenericMode(sp.Symbol("j")), z)
-    assert w == beam.window(z) * sp.Function("phi_j")(z)
+    w = beam.point_force_projection(beam.GenericMode(sp.Symbol("j")), z)   # SymPy's integral, rewritten
+    assert sp.expand(w - beam.window(z) * sp.Function("phi_j")(z)) == 0

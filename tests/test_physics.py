@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from movosc.runtime import Beam, Oscillator, Scenario, TimeLaw, simulate
+from movosc.runtime import Oscillator, Scenario, TimeLaw, simulate
 from movosc.runtime.assembly import System
 from movosc.runtime.model import Analysis
 
