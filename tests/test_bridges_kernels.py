@@ -108,3 +108,19 @@ def test_sine_kernel_of_beam_still_matches_a_single_span():
     kb, kc = beam.mode_kernel(N), cont.mode_kernel(N)
     for a, b in zip(kernel_values(kb.function, kb.par, z), kernel_values(kc.function, kc.par, z)):
         assert np.max(abs(a - b)) <= 1e-11 * np.max(abs(a))
+
+
+@pytest.mark.parametrize("points", [51, 600])          # kept in the table / evaluated afresh
+def test_sine_mode_values_are_the_closed_form_and_a_caller_cannot_spoil_the_table(points):
+    b = Beam(27.5, 7850.0, 2.1e11, 0.5, 0.05)
+    z = np.linspace(0.0, b.length, points)
+    j = np.arange(1, 6)
+    amp = math.sqrt(2.0 / (b.mass_per_length * b.length))
+    k = j * math.pi / b.length
+    truth = (amp * np.sin(np.outer(z, k)), amp * k * np.cos(np.outer(z, k)), -amp * k**2 * np.sin(np.outer(z, k)))
+    for d in range(3):
+        got = b.mode_values(z, 5, d)
+        got[:] = 0.0                                       # a caller writing into its array
+        again = b.mode_values(z, 5, d)
+        scale = np.abs(truth[d]).max()
+        assert np.abs(again - truth[d]).max() <= 1e-13 * scale

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -62,34 +61,19 @@ class DeckLimit:
 
 
 # --- modal static influence line ---------------------------------------------------------------
-@lru_cache(maxsize=64)
-def _mapped(name: str, n: int):
-    return generated.mapped(name, n)
-
-
 def mode_shapes(scenario: Scenario, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """phi_j(z) and phi_j''(z) at the points z (len(z) x n_b): the movosc_mode_shape kernel for the simply
-    supported span, the bridge's own mode values for any other (Bridge.mode_values)."""
+    """phi_j(z) and phi_j''(z) at the points z (len(z) x n_b): Bridge.mode_values (the generated
+    movosc_mode_shape kernel for the simply supported span)."""
     b, nb = scenario.beam, scenario.n_modes
     z = np.atleast_1d(np.asarray(z, dtype=float))
-    if not isinstance(b, Beam):
-        return b.mode_values(z, nb), b.mode_values(z, nb, 2)
-    out = _mapped("movosc_mode_shape", nb * z.size)(
-        j=np.tile(np.arange(1, nb + 1, dtype=float), z.size), z=np.repeat(z, nb), l_b=b.length,
-        rhoA=b.mass_per_length)
-    return (np.asarray(out["phi"]).reshape(z.size, nb), np.asarray(out["ddphi"]).reshape(z.size, nb))
+    return b.mode_values(z, nb), b.mode_values(z, nb, 2)
 
 
 def mode_derivatives(scenario: Scenario, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """phi_j, phi_j', phi_j'' at the points z (len(z) x n_b each), from the same kernels as mode_shapes."""
+    """phi_j, phi_j', phi_j'' at the points z (len(z) x n_b each), as mode_shapes."""
     b, nb = scenario.beam, scenario.n_modes
     z = np.atleast_1d(np.asarray(z, dtype=float))
-    if not isinstance(b, Beam):
-        return b.mode_values(z, nb), b.mode_values(z, nb, 1), b.mode_values(z, nb, 2)
-    out = _mapped("movosc_mode_shape", nb * z.size)(
-        j=np.tile(np.arange(1, nb + 1, dtype=float), z.size), z=np.repeat(z, nb), l_b=b.length,
-        rhoA=b.mass_per_length)
-    return tuple(np.asarray(out[k]).reshape(z.size, nb) for k in ("phi", "dphi", "ddphi"))
+    return b.mode_values(z, nb), b.mode_values(z, nb, 1), b.mode_values(z, nb, 2)
 
 
 class QuasiStatic:

@@ -78,13 +78,14 @@ class Beam(ModalOutputs, Bridge):
         if derivative not in (0, 1, 2, 3):
             raise ValueError("derivative must be 0, 1, 2 or 3")
         z = np.atleast_1d(np.asarray(z, dtype=float))
-        fun = generated.mapped("movosc_mode_shape", n * z.size)
-        out = fun(j=np.tile(np.arange(1, n + 1, dtype=float), z.size), z=np.repeat(z, n),
-                  l_b=self.length, rhoA=self.mass_per_length)
+        if z.size <= TABLE_POINTS:    # the envelope grid, midspan, supports: the same points case after case
+            table = _sine_table(self.length, self.mass_per_length, n, z.tobytes())
+        else:
+            table = _sine_values(self.length, self.mass_per_length, n, z)
         if derivative == 3:
             k2 = (np.arange(1, n + 1) * math.pi / self.length) ** 2
-            return -k2 * np.asarray(out["dphi"]).reshape(z.size, n)
-        return np.asarray(out[("phi", "dphi", "ddphi")[derivative]]).reshape(z.size, n)
+            return -k2 * table[1]
+        return table[derivative].copy()
 
     def mass_per_length_at(self, z) -> np.ndarray:
         return np.full(np.shape(np.atleast_1d(z)), self.mass_per_length)
@@ -151,3 +152,24 @@ def _sine_modes(n: int) -> ca.Function:
         sj, cj = out["sin_next"], out["cos_next"]
     outs = ca.cse([ca.vertcat(*cols[k]) for k in ("phi", "dphi", "ddphi")])
     return ca.Function(f"movosc_sine_modes_{n}", [z, par], outs, ["z", "par"], ["phi", "dphi", "ddphi"])
+
+
+TABLE_POINTS = 512   # mode values at up to this many points are kept (lru) for the next call with the same points
+
+
+def _sine_values(length: float, rhoA: float, n: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(phi, phi', phi'') at the points z (len(z) x n), one call of the generated movosc_mode_shape kernel."""
+    fun = generated.mapped("movosc_mode_shape", n * z.size)
+    out = fun(j=np.tile(np.arange(1, n + 1, dtype=float), z.size), z=np.repeat(z, n), l_b=length, rhoA=rhoA)
+    return tuple(np.asarray(out[k]).reshape(z.size, n) for k in ("phi", "dphi", "ddphi"))
+
+
+@lru_cache(maxsize=256)
+def _sine_table(length: float, rhoA: float, n: int, points: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """_sine_values memoised by the bytes of the points: a sweep's cases ask for the same points (the
+    kernel call in the CasADi VM cost 0.2 ms at 51 points, a sixth of a case's envelope)."""
+    values = _sine_values(length, rhoA, n, np.frombuffer(points, dtype=float))
+    for arr in values:
+        arr.flags.writeable = False
+    return values
+
