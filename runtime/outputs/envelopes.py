@@ -78,13 +78,16 @@ def span_points(length: float, points: int = 51, supports=()) -> np.ndarray:
     return np.union1d(np.linspace(0.0, length, points), np.asarray(supports, dtype=float))
 
 
-def fields_by_point(result, z: np.ndarray, self_weight: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def fields_by_point(result, z: np.ndarray, self_weight: bool = False,
+                    signed_zeros: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(times, {"u", "M", "a": values (len(z) x len(times)), one row per point}), sagging moment positive.
 
     The times are the nodes followed by the crossing nodes again: there the modal accelerations
     jump, and the deck acceleration a_b(z, t) = phi_b(z)^T q_b'' takes both one-sided values
     (u_b and M_b are continuous, the repeated rows change nothing for them). A row per point keeps
     each point's history contiguous, so its extremes are found six times faster than down columns.
+    Zeros are made +0.0 unless signed_zeros (of_run does that to the few extremes instead: -0.0 and
+    0.0 compare equal, so the extremes' places are the same).
     """
     sc = result.scenario
     tr = result.trajectory
@@ -104,12 +107,12 @@ def fields_by_point(result, z: np.ndarray, self_weight: bool = False) -> tuple[n
         EJ = b.bending_stiffness_at(z)[:, None]
         M = b.mode_values(z, nb, 2) @ q.T
         np.multiply(M, -EJ, out=M)
-        M += 0.0                                                     # no -0.0
     except ScenarioError:                                            # imported modes without EJ
         M = np.full((z.size, q.shape[0]), np.nan)
     u, a = phi @ q.T, phi @ qdd.T
-    u += 0.0
-    a += 0.0
+    if not signed_zeros:
+        for arr in (u, M, a):
+            arr += 0.0                                               # no -0.0
     t = np.concatenate([tr.t, tr.t[idx]])
     return t, {"u": u, "M": M, "a": a}
 
@@ -124,13 +127,13 @@ def of_run(result, points: int = 51, self_weight: bool = False, z: np.ndarray | 
     """The envelope of one run over its time nodes (and the one-sided values at crossings)."""
     b = result.scenario.bridge
     z = span_points(b.length, points, b.supports) if z is None else np.asarray(z, dtype=float)
-    t, arrays = fields_by_point(result, z, self_weight)
+    t, arrays = fields_by_point(result, z, self_weight, signed_zeros=True)
     values, times = {}, {}
     rows = np.arange(z.size)
     for q, arr in arrays.items():
         for kind, pick in (("max", np.argmax), ("min", np.argmin)):
             k = pick(arr, axis=1)      # first occurrence: the earliest time on ties
-            values[f"{q}_{kind}"] = arr[rows, k]
+            values[f"{q}_{kind}"] = arr[rows, k] + 0.0                 # no -0.0
             times[f"{q}_{kind}"] = t[k]
     return Envelope(z, values, times, self_weight=self_weight)
 

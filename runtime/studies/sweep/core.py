@@ -38,6 +38,7 @@ import sys
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -300,11 +301,12 @@ def run_case(index: int, data: dict, options: CaseOptions) -> dict:
             msgs.append(f"EN 1990 A2 (A2.4.4.2.1) asks deck accelerations to include frequencies up to "
                         f"max(30 Hz, 1.5 f_1, f_3): {need} modes here, analysis.modes = {scenario.n_modes}")
         figures = case_figures(result, options)
-        envelope = None
+        envelope = line = None
         if options.envelope_points:
             envelope = env_mod.of_run(result, options.envelope_points, options.envelope_self_weight).to_record()
+            line = _envelope_line(index, envelope)     # encoded here, in parallel, not in the sweep's process
         return {"case": index, "status": STATUS_OK, "figures": figures, "warnings": msgs, "envelope": envelope,
-                "cpu_s": time.process_time() - cpu0}
+                "envelope_line": line, "cpu_s": time.process_time() - cpu0}
     except Exception as exc:  # a bad case is recorded, the study goes on
         return {"case": index, "status": STATUS_FAILED, "error": f"{type(exc).__name__}: {exc}",
                 "parameter": getattr(exc, "parameter", None), "cpu_s": time.process_time() - cpu0}
@@ -354,7 +356,7 @@ class Study:
         """The Scenario case i runs (simulate() of it reproduces the case's row exactly)."""
         return build_case(self.case_data(i), self.options)
 
-    @property
+    @cached_property
     def columns(self) -> list[tuple[str, str, str]]:
         cols = [("case", "-", "case index (0-based, grid order: the first --vary varies slowest)")]
         cols += [(p.address, p.unit, "varied parameter") for p in self.parameters]
@@ -371,7 +373,7 @@ class Study:
         """The contacts' names without "f_" (1, 2, ... or 1.1, 1.2, ...), in column order."""
         return [c for _, contacts, _ in self.vehicle_columns for c in contacts]
 
-    @property
+    @cached_property
     def header(self) -> list[str]:
         return [c[0] for c in self.columns]
 
@@ -452,8 +454,9 @@ class SweepResult:
     skipped: int = 0                             # cases taken from an earlier (resumed) run
     notes: list[str] = field(default_factory=list)
 
-    @property
+    @cached_property
     def rows(self) -> list[dict[str, Any]]:
+        """The rows as Python values (typed once: the figures read them several times)."""
         return [self.study.typed(r) for r in self.table]
 
     def column(self, name: str) -> np.ndarray:
@@ -517,17 +520,20 @@ def _read_completed(study: Study, path: Path, retry_failed: bool) -> dict[int, l
     return done
 
 
-def _read_envelopes(path: Path) -> dict[int, dict]:
+def _read_envelopes(path: Path) -> tuple[dict[int, dict], dict[int, str]]:
+    """(case -> record, case -> its line as written) of an earlier run's envelopes.jsonl."""
     out: dict[int, dict] = {}
+    lines: dict[int, str] = {}
     if not path.exists():
-        return out
+        return out, lines
     for line in path.read_text().splitlines():
         try:
             rec = json.loads(line)
         except json.JSONDecodeError:
             continue   # a line cut by an interruption
         out[int(rec["case"])] = rec
-    return out
+        lines[int(rec["case"])] = line + "\n"
+    return out, lines
 
 
 def _envelope_line(case: int, record: dict) -> str:
@@ -566,6 +572,7 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
                                                            "cluster has the workers it has")
     done: dict[int, list[str]] = {}
     env_records: dict[int, dict] = {}
+    env_lines: dict[int, str] = {}          # the envelopes.jsonl line of each case, encoded once
     paths: dict[str, Path] = {}
     csv_fh = env_fh = None
     if out is not None:
@@ -584,7 +591,7 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
                                                                    "differ); use another --out")
             done = _read_completed(study, paths["cases"], retry_failed)
             if options.envelope_points:
-                env_records = _read_envelopes(paths["envelopes"])
+                env_records, env_lines = _read_envelopes(paths["envelopes"])
                 for i in [i for i, r in done.items() if r[study.header.index("status")] == STATUS_OK]:
                     if i not in env_records:
                         del done[i]    # its envelope line was lost: run it again
@@ -599,7 +606,8 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
         if options.envelope_points:
             keep = {i: env_records[i] for i in done if i in env_records}
             env_records = keep
-            _atomic_write(paths["envelopes"], "".join(_envelope_line(i, keep[i]) for i in sorted(keep)))
+            env_lines = {i: env_lines[i] for i in keep}
+            _atomic_write(paths["envelopes"], "".join(env_lines[i] for i in sorted(keep)))
         csv_fh = open(paths["cases"], "a", newline="")
         env_fh = open(paths["envelopes"], "a") if options.envelope_points else None
 
@@ -634,8 +642,9 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
                                     outcome["error"].split(": ", 2)[-1])
             if outcome["status"] == STATUS_OK and outcome.get("envelope") is not None:
                 env_records[i] = outcome["envelope"]
+                env_lines[i] = outcome.get("envelope_line") or _envelope_line(i, outcome["envelope"])
                 if env_fh is not None:
-                    env_fh.write(_envelope_line(i, outcome["envelope"]))
+                    env_fh.write(env_lines[i])
                     env_fh.flush()
             row = study.row(outcome)
             table[i] = row
@@ -659,8 +668,7 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
     if out is not None:
         _atomic_write(paths["cases"], "".join(_csv_line(r) for r in [study.header] + result.table))
         if env_fh is not None:
-            _atomic_write(paths["envelopes"],
-                          "".join(_envelope_line(i, env_records[i]) for i in sorted(env_records)))
+            _atomic_write(paths["envelopes"], "".join(env_lines[i] for i in sorted(env_records)))
     if options.envelope_points and env_records:
         try:
             result.envelope = env_mod.combine([(i, env_mod.Envelope.from_record(r))
