@@ -186,7 +186,7 @@ def assess(scenario=None, options: Options | None = None, *, out: str | Path | N
         fh = open(paths["cases"], "a", newline="")
     index = {i: s for i, (_, s) in enumerate(todo_all)}
     tasks = ((i, d, s) for i, (d, s) in enumerate(todo_all) if _key(s.__dict__) not in done)
-    outcomes = _backend(tasks, dask, workers)
+    outcomes = _backend(tasks, dask, workers, sum(1 for _, s in todo_all if _key(s.__dict__) not in done))
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
     if show:
@@ -223,13 +223,13 @@ def assess(scenario=None, options: Options | None = None, *, out: str | Path | N
     return res
 
 
-def _backend(tasks, dask, workers):
+def _backend(tasks, dask, workers, cases: int = 0):
     from ..sweep import backends
 
     if dask is not None:
         return backends.dask(tasks, case_mod.run_case, dask, workers)
     if workers is not None and workers > 1:
-        return backends.processes(tasks, case_mod.run_case, workers)
+        return backends.processes(tasks, case_mod.run_case, workers, batch=backends.batch_size(cases, workers))
     return backends.serial(tasks, case_mod.run_case)
 
 

@@ -21,6 +21,7 @@ per process).
 from __future__ import annotations
 
 import contextlib
+import itertools
 import multiprocessing
 import os
 import signal
@@ -72,30 +73,48 @@ def _context():
     return multiprocessing.get_context("spawn")
 
 
-def processes(tasks: Iterable[Task], run, workers: int, in_flight: int | None = None) -> Iterator[dict]:
-    """Local worker processes (concurrent.futures), at most in_flight cases submitted at a time."""
+MAX_BATCH = 16    # cases per submitted task at most: 16 paper cases are ~0.2 s of a worker's time
+
+
+def batch_size(cases: int, workers: int) -> int:
+    """Cases per task for a local pool: 1 for short studies, up to MAX_BATCH when every worker still
+    gets eight tasks or more. Each task costs the sweep's own process ~0.7 ms (submitting, pickling,
+    the pool's threads), as much as a tenth of a paper case; batches pay it once for many cases."""
+    return max(1, min(MAX_BATCH, cases // (8 * max(1, workers))))
+
+
+def run_batch(run, tasks: list[Task]) -> list[dict]:
+    """Several cases in one worker task, outcomes in task order."""
+    return [run(*task) for task in tasks]
+
+
+def processes(tasks: Iterable[Task], run, workers: int, in_flight: int | None = None,
+              batch: int = 1) -> Iterator[dict]:
+    """Local worker processes (concurrent.futures): `batch` cases per task, at most in_flight tasks
+    submitted at a time (default twice the workers)."""
     in_flight = in_flight or 2 * workers
     it = iter(tasks)
     pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=_context(), initializer=init_worker)
-    pending: dict[futures.Future, int] = {}
+    pending: dict[futures.Future, list[int]] = {}
     try:
         def submit_next() -> bool:
-            task = next(it, None)
-            if task is None:
+            chunk = list(itertools.islice(it, max(1, batch)))
+            if not chunk:
                 return False
-            pending[pool.submit(run, *task)] = task[0]
+            pending[pool.submit(run_batch, run, chunk)] = [task[0] for task in chunk]
             return True
 
         while len(pending) < in_flight and submit_next():
             pass
         while pending:
             done, _ = futures.wait(pending, return_when=futures.FIRST_COMPLETED)
-            for fut in sorted(done, key=lambda f: pending[f]):
-                index = pending.pop(fut)
+            for fut in sorted(done, key=lambda f: pending[f][0]):
+                indices = pending.pop(fut)
                 try:
-                    yield fut.result()
+                    outcomes = fut.result()
                 except Exception as exc:   # the worker died (BrokenProcessPool) or could not unpickle
-                    yield _failed(index, f"worker process failed: {type(exc).__name__}: {exc}")
+                    outcomes = [_failed(i, f"worker process failed: {type(exc).__name__}: {exc}") for i in indices]
+                yield from outcomes
                 submit_next()
     finally:
         pool.shutdown(wait=not pending, cancel_futures=True)

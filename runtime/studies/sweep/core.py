@@ -618,9 +618,9 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
 
         outcomes = backend(tasks, run_case, dask, workers, in_flight)
     elif workers is not None and workers > 1:
-        from .backends import processes
+        from .backends import batch_size, processes
 
-        outcomes = processes(tasks, run_case, workers, in_flight)
+        outcomes = processes(tasks, run_case, workers, in_flight, batch=batch_size(len(todo), workers))
     else:
         from .backends import serial
 

@@ -2,7 +2,8 @@
 
 The x axis is the first varied parameter with numeric values; the other varied parameters (if
 any) give one line each per combination of their values (at most MAX_LINES; beyond that the
-points are drawn without lines). Failed cases are left out. Speeds get a km/h axis on top.
+points are drawn without lines). Failed cases are left out. Speeds get a km/h axis on top. Drawn on fixed margins (figure_style),
+without tight_layout's extra measuring pass.
 """
 
 from __future__ import annotations
@@ -10,13 +11,10 @@ from __future__ import annotations
 import itertools
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ...outputs.design_checks import DECK_LIMITS  # noqa: E402
+from ...outputs.design_checks import DECK_LIMITS
+from ...outputs.figure_style import figure, save
 
 MAX_LINES = 8
 
@@ -68,20 +66,20 @@ def _plot_lines(ax, groups, key, **kw):
                 kw.get("color", "C0"), **{k: v for k, v in kw.items() if k != "color"})
 
 
+MARGINS = {"left": 0.1, "right": 0.97, "bottom": 0.12}
+
+
 def _finish(fig, ax, path, legend=True):
     ax.grid(alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
     if legend and labels:
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return save(fig, path, top=0.8 if ax.child_axes else 0.9, **MARGINS)   # room for a km/h axis and the title
 
 
 def daf(result, path: Path) -> Path:
     x, groups = _groups(result)
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = figure(figsize=(8, 4))
     _plot_lines(ax, groups, "daf")
     ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
     ax.set_ylabel("DAF = (max u_mid - u_static) / quasi-static peak [-]")
@@ -93,7 +91,7 @@ def daf(result, path: Path) -> Path:
 def forces(result, path: Path) -> Path:
     x, groups = _groups(result)
     labels = result.study.contact_labels
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = figure(figsize=(8, 4.5))
     markers = "os^vD<>p"
     legend = len(groups) <= MAX_LINES and len(labels) <= MAX_LINES
     for k, c in enumerate(labels):         # colour: contact; line: max solid, min dashed; marker: group
@@ -113,7 +111,7 @@ def forces(result, path: Path) -> Path:
 def deck_acceleration(result, path: Path) -> Path:
     x, groups = _groups(result)
     opts = result.study.options
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = figure(figsize=(8, 4))
     _plot_lines(ax, groups, "a_mid_max_abs")
     for track, value in DECK_LIMITS.items():
         chosen = opts.deck_limit is None and opts.track == track
@@ -129,7 +127,7 @@ def deck_acceleration(result, path: Path) -> Path:
 
 def envelope(result, path: Path) -> Path:
     env = result.envelope
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    fig, axes = figure(3, 1, figsize=(8, 8), sharex=True)
     what = "total" if env.self_weight else "traffic-induced (self weight excluded)"
     for ax, q, scale, label in ((axes[0], "u", 1e3, "deflection [mm] (positive downward)"),
                                 (axes[1], "M", 1e-3, "bending moment [kN m] (sagging positive)"),
@@ -137,7 +135,7 @@ def envelope(result, path: Path) -> Path:
         ax.plot(env.z, scale * env.values[f"{q}_max"], lw=1.2, label="max")
         ax.plot(env.z, scale * env.values[f"{q}_min"], lw=1.2, label="min")
         ax.fill_between(env.z, scale * env.values[f"{q}_min"], scale * env.values[f"{q}_max"], alpha=0.15)
-        ax.set_ylabel(label)
+        ax.set_ylabel(label, fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[0].invert_yaxis()
@@ -146,10 +144,7 @@ def envelope(result, path: Path) -> Path:
     for sign in (1, -1):
         axes[2].axhline(sign * lim, color="C3", lw=0.8, ls=":")
     axes[2].set_xlabel("z [m]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return save(fig, path, left=0.11, right=0.97, bottom=0.07, top=0.95, hspace=0.1)
 
 
 def standard_figures(result, out: Path) -> dict[str, Path]:
