@@ -124,3 +124,32 @@ def test_sine_mode_values_are_the_closed_form_and_a_caller_cannot_spoil_the_tabl
         again = b.mode_values(z, 5, d)
         scale = np.abs(truth[d]).max()
         assert np.abs(again - truth[d]).max() <= 1e-13 * scale
+
+
+@pytest.mark.parametrize("pairs", [1, 7, 64, 65, 4096, 9001])   # exact sizes, padded, several calls
+def test_compiled_kernel_maps_are_the_virtual_machine_to_the_bit(pairs):
+    from movosc import generated
+    from movosc.runtime.engines import kernel_maps
+
+    rng = np.random.default_rng(pairs)
+    j = rng.integers(1, 60, pairs).astype(float)
+    z = rng.uniform(-3.0, 30.0, pairs)
+    args = [j, z, np.full(pairs, 27.5), np.full(pairs, 1.2e4)]
+    got = kernel_maps.evaluate("movosc_mode_shape", args)
+    vm = generated.mapped("movosc_mode_shape", pairs)(j=j, z=z, l_b=27.5, rhoA=1.2e4)
+    for name, values in zip(("phi", "dphi", "ddphi"), got):
+        assert values.shape == (pairs,)
+        assert np.array_equal(values, np.asarray(vm[name]).ravel()), name
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+def test_kernel_maps_without_a_compiler_use_the_virtual_machine(monkeypatch, tmp_path):
+    from movosc.runtime.engines import kernel_maps
+
+    monkeypatch.setenv("MOVOSC_CC", "none")
+    monkeypatch.setenv("MOVOSC_CACHE_DIR", str(tmp_path))
+    assert not kernel_maps.library("movosc_mode_shape").native
+    phi, _, _ = kernel_maps.evaluate("movosc_mode_shape", [np.array([1.0, 2.0]), np.array([5.0, 5.0]),
+                                                           np.full(2, 10.0), np.full(2, 1.0)])
+    amp = math.sqrt(2.0 / 10.0)
+    assert np.allclose(phi, amp * np.sin(np.array([1.0, 2.0]) * math.pi * 0.5), rtol=0, atol=1e-15)

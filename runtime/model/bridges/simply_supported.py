@@ -158,10 +158,14 @@ TABLE_POINTS = 512   # mode values at up to this many points are kept (lru) for 
 
 
 def _sine_values(length: float, rhoA: float, n: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(phi, phi', phi'') at the points z (len(z) x n), one call of the generated movosc_mode_shape kernel."""
-    fun = generated.mapped("movosc_mode_shape", n * z.size)
-    out = fun(j=np.tile(np.arange(1, n + 1, dtype=float), z.size), z=np.repeat(z, n), l_b=length, rhoA=rhoA)
-    return tuple(np.asarray(out[k]).reshape(z.size, n) for k in ("phi", "dphi", "ddphi"))
+    """(phi, phi', phi'') at the points z (len(z) x n): the generated movosc_mode_shape kernel at every
+    (mode, point) pair, compiled as a map (engines/kernel_maps.py)."""
+    from ...engines import kernel_maps
+
+    K = n * z.size
+    outs = kernel_maps.evaluate("movosc_mode_shape", [np.tile(np.arange(1, n + 1, dtype=float), z.size),
+                                                      np.repeat(z, n), np.full(K, length), np.full(K, rhoA)])
+    return tuple(o.reshape(z.size, n) for o in outs)
 
 
 @lru_cache(maxsize=256)
