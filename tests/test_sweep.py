@@ -223,6 +223,19 @@ def test_two_worker_processes_equal_the_serial_sweep(serial, tmp_path):
         assert (tmp_path / name).read_bytes() == (serial[1] / name).read_bytes()
 
 
+def test_batched_worker_tasks_equal_the_serial_sweep(serial, tmp_path, monkeypatch):
+    """Batches of 3 over the 4 cases (a full batch and a partial one) write the serial files."""
+    from movosc.runtime.studies.sweep import backends
+
+    assert [backends.batch_size(n, 2) for n in (1, 15, 16, 40, 1000, 10**6)] == [1, 1, 1, 2, 16, 16]
+    monkeypatch.setattr(backends, "batch_size", lambda cases, workers: 3)
+    seen = []
+    sweep(small_paper(), GRID, out=tmp_path, workers=2, on_case=lambda o: seen.append(o["case"]), **OPTS)
+    assert sorted(seen) == [0, 1, 2, 3]
+    for name in ("cases.csv", "envelope.csv", "envelopes.jsonl"):
+        assert (tmp_path / name).read_bytes() == (serial[1] / name).read_bytes()
+
+
 def test_two_worker_dask_local_cluster_equals_the_serial_sweep(serial, tmp_path):
     pytest.importorskip("dask.distributed")
     sweep(small_paper(), GRID, out=tmp_path, dask="local", workers=2, in_flight=2, **OPTS)

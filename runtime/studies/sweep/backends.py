@@ -1,9 +1,11 @@
 """Where the cases of a sweep run: in this process, in local worker processes, or on Dask.
 
 Every backend takes an iterable of tasks (case index, case data, options) and yields the outcome
-dicts of `sweep.run_case` as they complete (not in case order). At most `in_flight` cases are
+dicts of `sweep.run_case` as they complete (not in case order). At most `in_flight` tasks are
 submitted at any time, so a study of thousands of cases neither floods a Dask scheduler nor holds
-thousands of pending futures; the next case is submitted when one completes.
+thousands of pending futures; the next task is submitted when one completes. A local pool's task is
+a batch of up to MAX_BATCH cases (`batch_size`): per task the sweep's own process spends ~0.7 ms on
+the future, the pickling and the pool's threads, which on 2 cores is CPU taken from the workers.
 
 Choice of local parallelism, by measurement on the paper's example (benchmarks/sweep_bench.py,
 2 CPUs): the reference engine calls CasADi once per time step from Python under the GIL, so two
@@ -12,8 +14,7 @@ processes or two Dask workers scale with the free CPUs.
 They start from a `forkserver` context where the platform has one: a 2-worker pool returned its
 first result after 0.7 s the first time (server start + import) and 0.09 s afterwards, against
 1.0-1.1 s every time with `spawn`, which is the fallback elsewhere. Never plain `fork` (unsafe with
-threads in the parent, e.g. a Dask client or a BLAS pool). A CasADi `map` over cases with threads
-needs a whole-run CasADi function; worth measuring again once the compiled engine provides one. Each worker loads and verifies the generated kernels
+threads in the parent, e.g. a Dask client or a BLAS pool). Each worker loads and verifies the generated kernels
 once, in its initializer; Dask workers load them on their first case (generated.load is cached
 per process).
 """

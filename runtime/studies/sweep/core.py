@@ -552,7 +552,8 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
     vary: {"speed": "20:40:10", "oscillator[2].stiffness": [5e6, 6e6]} or ["speed=20:40:10", ...].
     out: folder for cases.csv & co. (None: keep everything in memory). workers: local processes
     (None or 1: in this process), or with dask="local" the size of the LocalCluster (default: the
-    CPU count). dask: "local" or a scheduler address. in_flight: cases submitted at a time.
+    CPU count). dask: "local" or a scheduler address. in_flight: tasks submitted at a time (local
+    workers take batches of cases, backends.batch_size; Dask a case per task).
     case_options: formulation, impulses, sigma, engine, after_exit, track, deck_limit,
     envelope_points, envelope_self_weight (see CaseOptions).
     on_case: called with each outcome as it completes, after its row is written.
