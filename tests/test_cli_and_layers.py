@@ -44,6 +44,28 @@ def test_run_writes_history_summary_and_figures(tmp_path, capsys):
     assert (out / "midspan.png").stat().st_size > 10000 and (out / "forces.png").stat().st_size > 10000
 
 
+def test_the_figure_helper_processes_draw_the_figures_the_command_draws_itself(tmp_path):
+    """`movosc run` draws its figures in a helper forked before NumPy, split over two processes; the
+    PNGs must be those drawn in the command's own process (MOVOSC_FIGURE_PROCESS=0), byte for byte."""
+    import os
+
+    exe = Path(sys.executable).with_name("movosc")
+    if not exe.exists() or not sys.platform.startswith("linux"):
+        pytest.skip("needs the installed movosc command on Linux")
+    outs = {}
+    for mode in ("1", "0"):
+        outs[mode] = tmp_path / f"helper_{mode}"
+        env = dict(os.environ, MOVOSC_FIGURE_PROCESS=mode)
+        proc = subprocess.run([str(exe), "run", "--out", str(outs[mode]), "--t-end", "0.6"], env=env,
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+    names = sorted(p.name for p in outs["0"].glob("*.png"))
+    assert names == ["envelope.png", "forces.png", "midspan.png", "modes.png"]
+    assert sorted(p.name for p in outs["1"].glob("*.png")) == names
+    for name in names:
+        assert (outs["1"] / name).read_bytes() == (outs["0"] / name).read_bytes(), name
+
+
 def test_help_documents_units():
     text = cli.build_parser()._subparsers._group_actions[0].choices["run"].format_help()
     for unit in ("[s]", "[-]", "sigma/l_b"):

@@ -52,7 +52,3 @@ def forces(result, path: Path) -> Path:
     axes[-1, 0].set_xlabel("t [s]  (grey lines: support crossings" + ("" if shared else "; dashed: static load") + ")")
     axes[0, 0].set_title(f"interaction forces of the {len(names)} contacts (positive pressing on the deck)")
     return save(fig, path, left=0.1)
-
-
-def standard_figures(result, out: Path) -> dict[str, Path]:
-    return {"fig_midspan": midspan(result, out / "midspan.png"), "fig_forces": forces(result, out / "forces.png")}

@@ -332,17 +332,27 @@ class Result:
     def write_figures(self, out_dir: str | Path) -> dict[str, Path]:
         """midspan.png, forces.png, modes.png, envelope.png (and probes.png with probes, vehicles/vehicle_<i>.png
         for vehicles other than oscillators) into out_dir."""
+        paths: dict[str, Path] = {}
+        for job in self.figure_jobs(out_dir):
+            paths.update(job())
+        return paths
+
+    def figure_jobs(self, out_dir: str | Path) -> list:
+        """write_figures as independent jobs (each returns {key: path}), for drawing them in parallel."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         from . import plots, section_figures
 
-        paths = dict(plots.standard_figures(self, out))
-        paths["fig_modes"] = modes_report.mode_figure(self.scenario.bridge, self.scenario.n_modes, out / "modes.png")
-        paths["fig_envelope"] = section_figures.envelope_figure(self.envelope, self.scenario.bridge, out / "envelope.png")
-        if self.scenario.probes:
-            paths["fig_probes"] = section_figures.probe_figure(self, sections.probe_histories(self), out / "probes.png")
-        if not all(isinstance(v, Oscillator) for v in self.scenario.vehicles):
+        s = self.scenario
+        jobs = [lambda: {"fig_midspan": plots.midspan(self, out / "midspan.png")},
+                lambda: {"fig_forces": plots.forces(self, out / "forces.png")},
+                lambda: {"fig_modes": modes_report.mode_figure(s.bridge, s.n_modes, out / "modes.png")},
+                lambda: {"fig_envelope": section_figures.envelope_figure(self.envelope, s.bridge, out / "envelope.png")}]
+        if s.probes:
+            jobs.append(lambda: {"fig_probes": section_figures.probe_figure(self, sections.probe_histories(self),
+                                                                            out / "probes.png")})
+        if not all(isinstance(v, Oscillator) for v in s.vehicles):
             from . import vehicle_outputs
 
-            paths.update(vehicle_outputs.write_figures(self, out))
-        return paths
+            jobs.append(lambda: vehicle_outputs.write_figures(self, out))
+        return jobs
