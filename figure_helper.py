@@ -58,9 +58,11 @@ def _serve(job_r: int, reply_w: int) -> int:
 
     from .runtime.outputs import results
 
-    fig = matplotlib.figure.Figure(figsize=(1, 1))  # load the font and its glyphs while the parent computes
+    import io
+
+    fig = matplotlib.figure.Figure(figsize=(1, 1))  # load the font, glyphs and PNG writer while the parent computes
     fig.text(0.5, 0.5, "movosc 0123456789 [kN]")
-    fig.canvas.draw()
+    fig.savefig(io.BytesIO(), format="png")
 
     with os.fdopen(job_r, "rb") as fh:
         data = fh.read()
