@@ -67,11 +67,19 @@ class Library:
 
 def cache_root(cache_dir: str | os.PathLike | None = None) -> Path:
     """The cache folder: argument, $MOVOSC_CACHE_DIR, $XDG_CACHE_HOME/movosc or ~/.cache/movosc."""
+    env = os.environ
+    return _cache_root(None if cache_dir is None else os.fspath(cache_dir), env.get("MOVOSC_CACHE_DIR"),
+                       env.get("XDG_CACHE_HOME"), env.get("HOME"))
+
+
+@lru_cache(maxsize=32)
+def _cache_root(cache_dir: str | None, movosc_dir: str | None, xdg: str | None, home: str | None) -> Path:
+    """cache_root() for these values (pathlib's home lookup cost 0.1 ms, and the outputs ask per call)."""
     if cache_dir is not None:
         return Path(cache_dir).expanduser()
-    if os.environ.get("MOVOSC_CACHE_DIR"):
-        return Path(os.environ["MOVOSC_CACHE_DIR"]).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    if movosc_dir:
+        return Path(movosc_dir).expanduser()
+    base = xdg or Path.home() / ".cache"
     return Path(base) / "movosc"
 
 
