@@ -273,9 +273,9 @@ def main(argv: list[str] | None = None) -> int:
                        ("scaling_on_deck", "oscillators on the deck (20 modes)")):
         if key in extra:
             print(f"\nscaling with {title}:")
-            print(f"  {'n_b':>4} {'n_on':>5} {'us/step':>9} {'ns/(n_b n_on)':>14} {'compile s':>10}")
+            print(f"  {'n_b':>4} {'n_on':>5} {'step us':>9} {'integrate us':>13} {'ns/(n_b n_on)':>14} {'compile s':>10}")
             for p in extra[key]:
-                print(f"  {p['n_modes']:>4} {p['n_on_deck']:>5} {p['us_per_step']:>9.2f} "
+                print(f"  {p['n_modes']:>4} {p['n_on_deck']:>5} {p['roll_us_per_step']:>9.2f} {p['us_per_step']:>13.2f} "
                       f"{p['ns_per_mode_and_oscillator']:>14.1f} {str(p['compile_s']):>10}")
     if "make_generate_s" in extra:
         print(f"\nmake generate: {extra['make_generate_s']} s")
