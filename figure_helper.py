@@ -54,11 +54,11 @@ def _serve(job_r: int, reply_w: int) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
+    import io
+
     import matplotlib.figure  # (the slow part, done while the parent computes)
 
     from .runtime.outputs import results
-
-    import io
 
     fig = matplotlib.figure.Figure(figsize=(1, 1))  # load the font, glyphs and PNG writer while the parent computes
     fig.text(0.5, 0.5, "movosc 0123456789 [kN]")

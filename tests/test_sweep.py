@@ -236,10 +236,13 @@ def test_batched_worker_tasks_equal_the_serial_sweep(serial, tmp_path, monkeypat
         assert (tmp_path / name).read_bytes() == (serial[1] / name).read_bytes()
 
 
-def test_two_worker_dask_local_cluster_equals_the_serial_sweep(serial, tmp_path):
+def test_two_worker_dask_local_cluster_equals_the_serial_sweep(serial, tmp_path, monkeypatch):
     pytest.importorskip("dask.distributed")
+    from movosc.runtime.studies.sweep import backends
+
+    monkeypatch.setattr(backends, "batch_size", lambda cases, workers: 3)    # a full and a partial batch
     sweep(small_paper(), GRID, out=tmp_path, dask="local", workers=2, in_flight=2, **OPTS)
-    for name in ("cases.csv", "envelope.csv"):
+    for name in ("cases.csv", "envelope.csv", "envelopes.jsonl"):
         assert (tmp_path / name).read_bytes() == (serial[1] / name).read_bytes()
 
 

@@ -24,6 +24,7 @@ import csv
 import io
 import json
 import math
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -227,7 +228,8 @@ def _backend(tasks, dask, workers, cases: int = 0):
     from ..sweep import backends
 
     if dask is not None:
-        return backends.dask(tasks, case_mod.run_case, dask, workers)
+        slots = (workers or os.cpu_count() or 1) if dask == "local" else 8   # a remote cluster: assume 8 threads
+        return backends.dask(tasks, case_mod.run_case, dask, workers, batch=backends.batch_size(cases, slots))
     if workers is not None and workers > 1:
         return backends.processes(tasks, case_mod.run_case, workers, batch=backends.batch_size(cases, workers))
     return backends.serial(tasks, case_mod.run_case)

@@ -84,8 +84,18 @@ def batch_size(cases: int, workers: int) -> int:
     return max(1, min(MAX_BATCH, cases // (8 * max(1, workers))))
 
 
+_TUNED = False
+
+
 def run_batch(run, tasks: list[Task]) -> list[dict]:
-    """Several cases in one worker task, outcomes in task order."""
+    """Several cases in one worker task, outcomes in task order. A Dask worker has no initializer:
+    its process keeps freed memory for reuse from its first batch on (as init_worker does)."""
+    global _TUNED
+    if not _TUNED:
+        from ...engines.memory import reuse_freed_memory
+
+        reuse_freed_memory()
+        _TUNED = True
     return [run(*task) for task in tasks]
 
 
@@ -145,11 +155,12 @@ def _dask():
 
 
 def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
-         in_flight: int | None = None) -> Iterator[dict]:
+         in_flight: int | None = None, batch: int = 1) -> Iterator[dict]:
     """Cases on a Dask distributed cluster: an existing scheduler at `address`, or "local".
 
     "local" starts a LocalCluster of `workers` single-threaded worker processes (default: the CPU
     count) for the duration of the sweep. The workers of an existing cluster need movosc installed.
+    `batch` cases go in one task (run_batch), as for local processes.
     """
     distributed = _dask()
     import logging
@@ -179,14 +190,14 @@ def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
     in_flight = in_flight or 4 * slots
     it = iter(tasks)
     ac = distributed.as_completed()
-    pending: dict[str, tuple[int, Any]] = {}
+    pending: dict[str, tuple[list[int], Any]] = {}
     try:
         def submit_next() -> bool:
-            task = next(it, None)
-            if task is None:
+            chunk = list(itertools.islice(it, max(1, batch)))
+            if not chunk:
                 return False
-            fut = client.submit(run, *task, pure=False)
-            pending[fut.key] = (task[0], fut)
+            fut = client.submit(run_batch, run, chunk, pure=False)
+            pending[fut.key] = ([task[0] for task in chunk], fut)
             ac.add(fut)
             return True
 
@@ -194,11 +205,12 @@ def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
         while n < in_flight and submit_next():
             n += 1
         for fut in ac:
-            index, _ = pending.pop(fut.key)
+            indices, _ = pending.pop(fut.key)
             try:
-                yield fut.result()
+                outcomes = fut.result()
             except Exception as exc:   # KilledWorker, lost connection, ...
-                yield _failed(index, f"dask task failed: {type(exc).__name__}: {exc}")
+                outcomes = [_failed(i, f"dask task failed: {type(exc).__name__}: {exc}") for i in indices]
+            yield from outcomes
             fut.release()
             submit_next()
     finally:
