@@ -628,6 +628,14 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
         from .backends import serial
 
         outcomes = serial(tasks, run_case)
+    preload = None
+    if out is not None and figures:   # matplotlib loads in a thread while the cases run, not after them
+        import threading
+
+        from ...outputs.parallel_figures import preload as _preload_figures
+
+        preload = threading.Thread(target=_preload_figures, name="movosc-figures-preload", daemon=True)
+        preload.start()
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
     if show:
@@ -682,6 +690,8 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
         if result.envelope is not None:
             paths["envelope"] = result.envelope.write_csv(out / "envelope.csv")
         if figures:
+            if preload is not None:
+                preload.join()
             from . import plots as sweep_plots
 
             paths.update(sweep_plots.standard_figures(result, out))

@@ -3,7 +3,7 @@
 The x axis is the first varied parameter with numeric values; the other varied parameters (if
 any) give one line each per combination of their values (at most MAX_LINES; beyond that the
 points are drawn without lines). Failed cases are left out. Speeds get a km/h axis on top. Drawn on fixed margins (figure_style),
-without tight_layout's extra measuring pass.
+without tight_layout's extra measuring pass, two processes at a time (parallel_figures).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...outputs import parallel_figures
 from ...outputs.design_checks import DECK_LIMITS
 from ...outputs.figure_style import figure, save
 
@@ -151,8 +152,10 @@ def standard_figures(result, out: Path) -> dict[str, Path]:
     out = Path(out)
     if not any(r["status"] == "ok" for r in result.rows):
         return {}
-    paths = {"fig_daf": daf(result, out / "daf.png"), "fig_forces": forces(result, out / "forces.png"),
-             "fig_deck_acceleration": deck_acceleration(result, out / "deck_acceleration.png")}
+    result.rows    # typed once, before a fork, so that both processes have them
+    jobs = [lambda: {"fig_daf": daf(result, out / "daf.png")},
+            lambda: {"fig_forces": forces(result, out / "forces.png")},
+            lambda: {"fig_deck_acceleration": deck_acceleration(result, out / "deck_acceleration.png")}]
     if result.envelope is not None:
-        paths["fig_envelope"] = envelope(result, out / "envelope.png")
-    return paths
+        jobs.append(lambda: {"fig_envelope": envelope(result, out / "envelope.png")})
+    return parallel_figures.draw(jobs)
