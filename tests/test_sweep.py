@@ -357,3 +357,18 @@ def test_cli_sweep_writes_the_api_file_and_reports_failures(tmp_path, capsys):
     assert "must be > 0" in capsys.readouterr().err
     assert main(["sweep", "--vary", "oscillator[9].mass=1", "--out", str(tmp_path / "x")]) == 2
     assert "index from 1 to 2" in capsys.readouterr().err
+
+
+def test_the_command_starts_the_workers_forkserver_early_with_the_pool_s_preload():
+    """launcher.py starts the forkserver before the CLI imports movosc; the pool must ask for the
+    same preload, else multiprocessing would use a server that lacks it."""
+    from movosc import launcher
+    from movosc.runtime.studies.sweep import backends
+
+    assert launcher.FORKSERVER_PRELOAD == backends.PRELOAD
+    uses = launcher._uses_worker_processes
+    assert uses(["sweep", "--vary", "speed=20:30:5", "--workers", "2"])
+    assert uses(["rail", "--workers=4"])
+    assert not uses(["sweep", "--workers", "1"]) and not uses(["sweep", "--vary", "speed=20"])
+    assert not uses(["sweep", "--workers", "2", "--dask", "local"]) and not uses(["run", "--workers", "2"])
+    assert not uses(["sweep", "--workers", "2", "--help"]) and not uses(["sweep", "--workers"])

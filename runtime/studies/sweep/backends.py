@@ -59,6 +59,8 @@ def serial(tasks: Iterable[Task], run) -> Iterator[dict]:
 
 
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+PRELOAD = ["movosc.runtime.studies.sweep.core"]   # what the forkserver imports once for every worker (launcher.py
+                                                  # may have started it already, with the same list)
 
 
 def _context():
@@ -69,7 +71,7 @@ def _context():
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["movosc.runtime.studies.sweep.core"])
+        ctx.set_forkserver_preload(PRELOAD)
         return ctx
     return multiprocessing.get_context("spawn")
 
