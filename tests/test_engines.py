@@ -218,7 +218,7 @@ def test_cache_keeps_the_most_recently_used_builds(tmp_path, monkeypatch):
     monkeypatch.setattr(native, "MAX_ENTRIES", 2)
     a = compiled.prepare(_one(modes=1), cache_dir=tmp_path)
     compiled.prepare(_one(modes=2), cache_dir=tmp_path)
-    native._LOADED.clear()
+    native._REMEMBERED.clear()                                                   # as a new process would
     assert not compiled.prepare(_one(modes=1), cache_dir=tmp_path).built      # a used again: most recent
     compiled.prepare(_one(modes=3), cache_dir=tmp_path)                        # evicts the 2-mode build
     left = sorted(p for p in tmp_path.iterdir() if (p / native.LIBRARY).exists())

@@ -59,19 +59,12 @@ def _bank_step(formulation: str, kind: Kind, n_b: int, n_mode_par: int) -> ca.Fu
                        [ca.vertcat(*nxt), ca.vertcat(*forces)], ["state", "u", "par"], ["next", "forces"])
 
 
-_BANKS: dict[tuple, native.Library] = {}    # this process's: as compiled.library, by what defines the bank
-
-
 def bank_library(formulation: str, kind: Kind, n_b: int, n_mode_par: int, cache_dir=None) -> native.Library:
     """The bank's chunk Functions, built once and cached (on disk; in this process by kind and modes,
-    which skips hashing the cache key: 0.3 ms, a thirtieth of a sweep case)."""
-    memo = (formulation, repr(kind), n_b, n_mode_par, str(native.cache_root(cache_dir)), tuple(native.compiler() or ()),
-            rolling.source_digest())
-    hit = _BANKS.get(memo)
-    if hit is not None and (not hit.native or (hit.path / native.LIBRARY).exists()):
-        return hit
-    _BANKS[memo] = _bank_library(formulation, kind, n_b, n_mode_par, cache_dir)
-    return _BANKS[memo]
+    native.remembered)."""
+    memo = ("bank", formulation, repr(kind), n_b, n_mode_par, str(native.cache_root(cache_dir)),
+            tuple(native.compiler() or ()), rolling.source_digest())
+    return native.remembered(memo, lambda: _bank_library(formulation, kind, n_b, n_mode_par, cache_dir))
 
 
 def _bank_library(formulation: str, kind: Kind, n_b: int, n_mode_par: int, cache_dir=None) -> native.Library:

@@ -60,27 +60,17 @@ class Structure:
         return f"movosc_{TAGS[self.formulation]}_run"
 
 
-_LIBRARIES: dict[tuple, native.Library] = {}   # this process's: structure, cache, compiler, sources -> library
-
-
 def library(st: Structure, mode_fun: ca.Function, cache_dir=None) -> native.Library:
     """The compiled (or virtual-machine) chunk Functions of this structure, built once and cached (on
     disk, and in this process by structure: a sweep's cases skip the cache key's hashing)."""
-    memo = (st, str(native.cache_root(cache_dir)), tuple(native.compiler() or ()), rolling.source_digest())
-    hit = _LIBRARIES.get(memo)
-    if hit is not None and (not hit.native or (hit.path / native.LIBRARY).exists()):
-        native.touch(hit)
-        again = native.Library(hit.functions, hit.native, hit.path, info=hit.info)
-        again.__dict__["_buffers"] = hit.__dict__.setdefault("_buffers", {})
-        return again
     names = [f"{st.prefix}_{n}" for n in rolling.CHUNKS] + [f"{st.prefix}_left_{n}" for n in rolling.MAPS]
 
     def build():
         step = StepBuilder(st.formulation, st.layout, mode_fun, st.ends_vanish, st.jumps, st.deltas).build(left=False)
         return rolling.chunks(step, st.prefix) + rolling.maps(step, f"{st.prefix}_left")
 
-    lib = _LIBRARIES[memo] = native.load(st.key_data(), names, build, cache_dir)
-    return lib
+    memo = ("engine", st, str(native.cache_root(cache_dir)), tuple(native.compiler() or ()), rolling.source_digest())
+    return native.remembered(memo, lambda: native.load(st.key_data(), names, build, cache_dir))
 
 
 # --- the driver ------------------------------------------------------------------------------------

@@ -13,8 +13,6 @@ compiler the virtual machine's map is used.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
 from ... import generated
@@ -25,21 +23,21 @@ SIZES = (8, 64, 512, 4096)   # pairs per compiled map; more than the largest tak
 
 def library(kernel: str) -> native.Library:
     """The compiled maps of `kernel` (named f"{kernel}_pairs_{n}", n in SIZES), loaded once per
-    process, cache folder and compiler."""
-    return _library(kernel, str(native.cache_root()), tuple(native.compiler() or ()))
-
-
-@lru_cache(maxsize=8)
-def _library(kernel: str, root: str, cc: tuple) -> native.Library:
+    process, cache folder and compiler (native.remembered)."""
     prefix = f"{kernel}_pairs"
-    key = {"engine": "movosc-kernel-maps", "kernel": kernel, "sizes": list(SIZES), "sources": rolling.source_digest(),
-           "kernels": generated.verify().get("files")}
 
-    def build():
-        f = generated.load(kernel)
-        return [f.map(f"{prefix}_{n}", "serial", n, [], []) for n in SIZES]
+    def load() -> native.Library:
+        key = {"engine": "movosc-kernel-maps", "kernel": kernel, "sizes": list(SIZES),
+               "sources": rolling.source_digest(), "kernels": generated.verify().get("files")}
 
-    return native.load(key, [f"{prefix}_{n}" for n in SIZES], build, root)
+        def build():
+            f = generated.load(kernel)
+            return [f.map(f"{prefix}_{n}", "serial", n, [], []) for n in SIZES]
+
+        return native.load(key, [f"{prefix}_{n}" for n in SIZES], build)
+
+    memo = ("kernel-maps", kernel, str(native.cache_root()), tuple(native.compiler() or ()))
+    return native.remembered(memo, load)
 
 
 def evaluate(kernel: str, inputs: list[np.ndarray]) -> list[np.ndarray]:

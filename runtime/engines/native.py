@@ -112,7 +112,6 @@ def digest(key_data: dict, cc: list[str] | None) -> str:
 
 
 _NOTICED: set[str] = set()
-_LOADED: dict[tuple[str, str], Library] = {}   # this process's libraries: loaded once, buffers kept
 
 
 def _notice(message: str) -> None:
@@ -127,14 +126,25 @@ def load(key_data: dict, names: list[str], build: Callable[[], list[ca.Function]
     cc = compiler()
     key = digest(key_data, cc)
     root = cache_root(cache_dir)
-    memo = (str(root.resolve()), key)
-    if memo in _LOADED and (not _LOADED[memo].native or (_LOADED[memo].path / LIBRARY).exists()):
-        old = _LOADED[memo]
-        again = Library(old.functions, old.native, old.path, info=old.info)
-        again.__dict__["_buffers"] = old.__dict__.setdefault("_buffers", {})
+    return remembered(("digest", str(root.resolve()), key), lambda: _load(key_data, names, build, cc, key, root))
+
+
+_REMEMBERED: dict[tuple, Library] = {}   # this process's libraries by their callers' own cheap keys
+
+
+def remembered(memo: tuple, load: Callable[[], Library]) -> Library:
+    """`load()` once per process and `memo` (a caller's cheap key: what defines the build, the cache
+    folder, the compiler), skipping the hash of the full cache key on later calls (0.3 ms each,
+    which a sweep pays per case). A later call gets the same Functions and buffers, `built` False,
+    and marks the cache entry as used."""
+    hit = _REMEMBERED.get(memo)
+    if hit is not None and (not hit.native or (hit.path / LIBRARY).exists()):
+        touch(hit)
+        again = Library(hit.functions, hit.native, hit.path, info=hit.info)
+        again.__dict__["_buffers"] = hit.__dict__.setdefault("_buffers", {})
         return again
-    _LOADED[memo] = lib_ = _load(key_data, names, build, cc, key, root)
-    return lib_
+    lib = _REMEMBERED[memo] = load()
+    return lib
 
 
 def touch(lib: Library) -> None:
