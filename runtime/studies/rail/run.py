@@ -24,7 +24,6 @@ import csv
 import io
 import json
 import math
-import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -228,10 +227,9 @@ def _backend(tasks, dask, workers, cases: int = 0):
     from ..sweep import backends
 
     if dask is not None:
-        slots = (workers or os.cpu_count() or 1) if dask == "local" else 8   # a remote cluster: assume 8 threads
-        return backends.dask(tasks, case_mod.run_case, dask, workers, batch=backends.batch_size(cases, slots))
+        return backends.dask(tasks, case_mod.run_case, dask, workers, cases=cases)
     if workers is not None and workers > 1:
-        return backends.processes(tasks, case_mod.run_case, workers, batch=backends.batch_size(cases, workers))
+        return backends.processes(tasks, case_mod.run_case, workers, cases=cases)
     return backends.serial(tasks, case_mod.run_case)
 
 

@@ -102,10 +102,11 @@ def run_batch(run, tasks: list[Task]) -> list[dict]:
 
 
 def processes(tasks: Iterable[Task], run, workers: int, in_flight: int | None = None,
-              batch: int = 1) -> Iterator[dict]:
-    """Local worker processes (concurrent.futures): `batch` cases per task, at most in_flight tasks
-    submitted at a time (default twice the workers)."""
+              cases: int = 0) -> Iterator[dict]:
+    """Local worker processes (concurrent.futures): batch_size(cases, workers) cases per task, at most
+    in_flight tasks submitted at a time (default twice the workers)."""
     in_flight = in_flight or 2 * workers
+    batch = batch_size(cases, workers)
     it = iter(tasks)
     pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=_context(), initializer=init_worker)
     pending: dict[futures.Future, list[int]] = {}
@@ -157,12 +158,12 @@ def _dask():
 
 
 def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
-         in_flight: int | None = None, batch: int = 1) -> Iterator[dict]:
+         in_flight: int | None = None, cases: int = 0) -> Iterator[dict]:
     """Cases on a Dask distributed cluster: an existing scheduler at `address`, or "local".
 
     "local" starts a LocalCluster of `workers` single-threaded worker processes (default: the CPU
     count) for the duration of the sweep. The workers of an existing cluster need movosc installed.
-    `batch` cases go in one task (run_batch), as for local processes.
+    batch_size(cases, the cluster's threads) cases go in one task (run_batch), as for local processes.
     """
     distributed = _dask()
     import logging
@@ -190,6 +191,7 @@ def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
         raise
     slots = max(1, sum(client.nthreads().values()))
     in_flight = in_flight or 4 * slots
+    batch = batch_size(cases, slots)
     it = iter(tasks)
     ac = distributed.as_completed()
     pending: dict[str, tuple[list[int], Any]] = {}

@@ -615,15 +615,13 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
     todo = [i for i in range(len(study)) if i not in done]
     tasks = ((i, study.case_data(i), options) for i in todo)
     if dask is not None:
-        from .backends import batch_size
         from .backends import dask as backend
 
-        slots = (workers or os.cpu_count() or 1) if dask == "local" else 8   # a remote cluster: assume 8 threads
-        outcomes = backend(tasks, run_case, dask, workers, in_flight, batch=batch_size(len(todo), slots))
+        outcomes = backend(tasks, run_case, dask, workers, in_flight, cases=len(todo))
     elif workers is not None and workers > 1:
-        from .backends import batch_size, processes
+        from .backends import processes
 
-        outcomes = processes(tasks, run_case, workers, in_flight, batch=batch_size(len(todo), workers))
+        outcomes = processes(tasks, run_case, workers, in_flight, cases=len(todo))
     else:
         from .backends import serial
 
