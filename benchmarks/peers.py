@@ -106,23 +106,32 @@ def numpy_newmark(scenario: Scenario, t: np.ndarray, events, beta: float = 0.25,
     """Dense NumPy Newmark on the nodes t; `events` the nodes where a window changes; x0 the initial
     state in these mass-normalised coordinates (default Eq. 26). Returns x, v, a."""
     M = AbsoluteMatrices(scenario)
-    N, n = t.size, M.n_v + M.n_b
+    x0 = M.initial_state() if x0 is None else np.array(x0, dtype=float)
+    return newmark_loop(t, events, x0, lambda i, after: M(t[i], _window(M, t, i, after)), beta, gamma)
+
+
+def newmark_loop(t: np.ndarray, events, x0: np.ndarray, system, beta: float = 0.25,
+                 gamma: float = 0.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The plain Newmark loop of the peers (identity mass, mass-normalised coordinates), starting at
+    rest in x0: system(i, after) gives (C, K, p) at node i in the interval before (after=False) or
+    after it; at the `events` nodes the acceleration restarts from the after-side system. x, v, a."""
+    N, n = t.size, x0.size
     X, V, A = np.empty((N, n)), np.empty((N, n)), np.empty((N, n))
-    x, v = (M.initial_state() if x0 is None else np.array(x0, dtype=float)), np.zeros(n)
-    c, k, p = M(t[0], _window(M, t, 0, True))
+    x, v = x0, np.zeros(n)
+    c, k, p = system(0, True)
     a = p - c @ v - k @ x
     X[0], V[0], A[0] = x, v, a
     eye = np.eye(n)
     for i in range(1, N):
         h = t[i] - t[i - 1]
-        c, k, p = M(t[i], _window(M, t, i, False))
+        c, k, p = system(i, False)
         xp = x + h * v + h * h * (0.5 - beta) * a
         vp = v + h * (1.0 - gamma) * a
         a = np.linalg.solve(eye + gamma * h * c + beta * h * h * k, p - c @ vp - k @ xp)
         x = xp + beta * h * h * a
         v = vp + gamma * h * a
         if i in events:
-            c, k, p = M(t[i], _window(M, t, i, True))
+            c, k, p = system(i, True)
             a = p - c @ v - k @ x
         X[i], V[i], A[i] = x, v, a
     return X, V, A

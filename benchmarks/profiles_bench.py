@@ -68,7 +68,7 @@ def numpy_newmark_profile(s: Scenario, beta: float = 0.25, gamma: float = 0.5) -
     zd = np.array([[law.zd(tt) for law in M.laws] for tt in t])
     r, dr = s.profile.elevation(z.ravel(), 0).reshape(z.shape), s.profile.elevation(z.ravel(), 1).reshape(z.shape)
     load = M.k * r + M.c * dr * zd                   # extra compression force of each contact spring-dashpot [N]
-    nv, n = M.n_v, M.n_v + M.n_b
+    nv = M.n_v
     s_m = 1.0 / np.sqrt(M.m)
 
     def system(i: int, after: bool):
@@ -80,24 +80,7 @@ def numpy_newmark_profile(s: Scenario, beta: float = 0.25, gamma: float = 0.5) -
         p[nv:] += Phi @ (chi * load[i])              # pressed into the deck through the modes
         return c, k, p
 
-    X = np.empty((t.size, n))
-    x, v = M.initial_state(), np.zeros(n)
-    c, k, p = system(0, True)
-    a = p - c @ v - k @ x
-    X[0] = x
-    eye = np.eye(n)
-    for i in range(1, t.size):
-        h = t[i] - t[i - 1]
-        c, k, p = system(i, False)
-        xp = x + h * v + h * h * (0.5 - beta) * a
-        vp = v + h * (1.0 - gamma) * a
-        a = np.linalg.solve(eye + gamma * h * c + beta * h * h * k, p - c @ vp - k @ xp)
-        x = xp + beta * h * h * a
-        v = vp + gamma * h * a
-        if i in events:
-            c, k, p = system(i, True)
-            a = p - c @ v - k @ x
-        X[i] = x
+    X, _, _ = peers.newmark_loop(t, events, M.initial_state(), system, beta, gamma)
     return t, X
 
 
