@@ -26,19 +26,6 @@ def unequal():
                           youngs_modulus=35e9, inertia=[0.5, 0.7, 0.5])
 
 
-def gram(beam, n, per_span=400):
-    """integral mu phi_i phi_j by composite Gauss-Legendre from mode_values (independent of the class's quadrature)."""
-    x, w = np.polynomial.legendre.leggauss(10)
-    G = 0.0
-    for a, b in zip(beam.joints[:-1], beam.joints[1:]):
-        e = np.linspace(a, b, per_span + 1)
-        mid, half = (e[1:] + e[:-1]) / 2, np.diff(e) / 2
-        z, wz = (mid[:, None] + half[:, None] * x).ravel(), (half[:, None] * w).ravel()
-        phi = beam.mode_values(z, n)
-        G = G + phi.T @ ((wz * beam.mass_per_length_at(z))[:, None] * phi)
-    return G
-
-
 def test_two_equal_spans_lambda_l_is_pi_3_9266_2pi_7_0686():
     beam = ContinuousBeam(spans=[25.0, 25.0], **SECTION)
     assert np.allclose(lam_l(beam, 14, 25.0), tb.two_equal_spans_lambda_l(14), rtol=ROOT_TOL, atol=0)
@@ -66,7 +53,7 @@ def test_single_span_end_conditions_match_blevins_roots(left, right, truth):
 
 def test_modes_are_mass_orthonormal_to_1e10():
     beam = unequal()
-    G = gram(beam, 30)
+    G = tb.gram(beam, 30)
     assert np.max(abs(G - np.eye(30))) <= 1e-10
 
 
@@ -130,7 +117,7 @@ def test_clamped_interior_support_gives_double_roots_with_orthonormal_modes():
     beam = ContinuousBeam(spans=[20.0, 20.0], bearing_rotational_stiffness="rigid", **SECTION)
     got = lam_l(beam, 8, 20.0)
     assert np.allclose(got, np.repeat(tb.tan_tanh_roots(4), 2), rtol=ROOT_TOL, atol=0)
-    assert np.max(abs(gram(beam, 8) - np.eye(8))) <= 1e-10
+    assert np.max(abs(tb.gram(beam, 8) - np.eye(8))) <= 1e-10
 
 
 def test_interior_bearing_of_zero_stiffness_is_one_long_span():

@@ -29,19 +29,6 @@ OSC = [dict(mass=9840.0, stiffness=7.07e6, damping=5.28e4, entry_time=0.0, speed
        dict(mass=3280.0, stiffness=6.54e6, damping=1.46e4, entry_time=0.527, speed=39.1)]
 
 
-def _gram(beam, n: int, per_span: int = 400) -> np.ndarray:
-    """integral mu phi_i phi_j by composite 10-point Gauss-Legendre on mode_values (not the class's quadrature)."""
-    x, w = np.polynomial.legendre.leggauss(10)
-    G = 0.0
-    for a, b in zip(beam.joints[:-1], beam.joints[1:]):
-        e = np.linspace(a, b, per_span + 1)
-        mid, half = (e[1:] + e[:-1]) / 2, np.diff(e) / 2
-        z, wz = (mid[:, None] + half[:, None] * x).ravel(), (half[:, None] * w).ravel()
-        phi = beam.mode_values(z, n)
-        G = G + phi.T @ ((wz * beam.mass_per_length_at(z))[:, None] * phi)
-    return G
-
-
 def modes_rows(ctx: Context) -> None:
     two = ContinuousBeam(spans=[25.0, 25.0], **SECTION)
     lam = (MU * two.frequencies(10) ** 2 / EJ) ** 0.25 * 25.0
@@ -68,7 +55,7 @@ def modes_rows(ctx: Context) -> None:
     ctx.within("FE error ratio (max over 15 modes)", float(ratio.max()), 13.0, 19.0, "16")
     ctx.at_most("|ω − ω_FE,fine| / Richardson estimate 2(ω_coarse − ω_fine)/15, worst of 15 modes",
                 float(np.max(np.abs(fine - w) / (2 * (coarse - fine) / 15))), 1.0, "≤ 1")
-    G = _gram(beam, 30)
+    G = tb.gram(beam, 30)
     ctx.at_most("orthonormality of 30 modes: max |∫μφᵢφⱼ − δᵢⱼ| (independent quadrature)", float(np.max(np.abs(G - np.eye(30)))),
                 1e-10, "δᵢⱼ")
     one = ContinuousBeam(spans=[30.0], **SECTION)

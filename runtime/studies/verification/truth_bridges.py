@@ -95,6 +95,21 @@ def two_span_deflection(l1: float, l2: float, EJ: float, x: float, z) -> np.ndar
     return _simple_deflection(L, EJ, x, z) - two_span_reaction(l1, l2, z) * _simple_deflection(L, EJ, x, l1)
 
 
+def gram(beam, n: int, per_span: int = 400) -> np.ndarray:
+    """integral mu phi_i phi_j dz of a bridge's first n modes by composite 10-point Gauss-Legendre on
+    Bridge.mode_values, span by span (independent of the bridge's own quadrature): the identity for
+    mass-normalised modes."""
+    x, w = np.polynomial.legendre.leggauss(10)
+    G = 0.0
+    for a, b in zip(beam.joints[:-1], beam.joints[1:]):
+        e = np.linspace(a, b, per_span + 1)
+        mid, half = (e[1:] + e[:-1]) / 2, np.diff(e) / 2
+        z, wz = (mid[:, None] + half[:, None] * x).ravel(), (half[:, None] * w).ravel()
+        phi = beam.mode_values(z, n)
+        G = G + phi.T @ ((wz * beam.mass_per_length_at(z))[:, None] * phi)
+    return G
+
+
 def simply_supported_mass_fraction(j) -> np.ndarray:
     """Effective mass fraction (int mu phi_j)^2 / int mu of sine mode j: 8 / (pi j)^2 for odd j, 0 for even."""
     j = np.asarray(j, dtype=float)
