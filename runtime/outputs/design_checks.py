@@ -61,16 +61,9 @@ class DeckLimit:
 
 
 # --- modal static influence line ---------------------------------------------------------------
-def mode_shapes(scenario: Scenario, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """phi_j(z) and phi_j''(z) at the points z (len(z) x n_b): Bridge.mode_values (the generated
-    movosc_mode_shape kernel for the simply supported span)."""
-    b, nb = scenario.beam, scenario.n_modes
-    z = np.atleast_1d(np.asarray(z, dtype=float))
-    return b.mode_values(z, nb), b.mode_values(z, nb, 2)
-
-
 def mode_derivatives(scenario: Scenario, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """phi_j, phi_j', phi_j'' at the points z (len(z) x n_b each), as mode_shapes."""
+    """phi_j, phi_j', phi_j'' at the points z (len(z) x n_b each): Bridge.mode_values (the generated
+    movosc_mode_shape kernel for the simply supported span, one evaluation for the three)."""
     b, nb = scenario.beam, scenario.n_modes
     z = np.atleast_1d(np.asarray(z, dtype=float))
     return b.mode_values(z, nb), b.mode_values(z, nb, 1), b.mode_values(z, nb, 2)
@@ -95,7 +88,7 @@ class QuasiStatic:
             self.omega2 = np.asarray(bm["omega2"]).ravel()
         else:
             self.omega2 = b.frequencies(nb) ** 2
-        self.phi_mid = mode_shapes(scenario, np.array([b.length / 2]))[0][0]
+        self.phi_mid = b.mode_values(np.array([b.length / 2]), nb)[0]
         g = scenario.analysis.gravity
         self.laws = [ref.law for ref in scenario.contacts]
         self.weights = np.concatenate([np.asarray(v.static_contact_forces(g), dtype=float).ravel()
@@ -108,8 +101,7 @@ class QuasiStatic:
         out = np.zeros(z.shape)
         if on.any():                       # the modes are evaluated on the deck only
             zo = z[on]
-            phi = mode_derivatives(self.scenario, zo)[derivative] if derivative else mode_shapes(self.scenario, zo)[0]
-            out[on] = phi @ (self.phi_mid / self.omega2)
+            out[on] = self.scenario.beam.mode_values(zo, self.scenario.n_modes, derivative) @ (self.phi_mid / self.omega2)
         return out
 
     def _positions(self, t: np.ndarray) -> np.ndarray:
@@ -213,7 +205,8 @@ def midspan_acceleration(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     nv = result.n_v
     tr = result.trajectory
-    phi_mid = mode_shapes(result.scenario, np.array([result.scenario.beam.length / 2]))[0][0]
+    s = result.scenario
+    phi_mid = s.beam.mode_values(np.array([s.beam.length / 2]), s.n_modes)[0]
     a = tr.a[:, nv:] @ phi_mid
     idx = np.array(sorted(tr.left), dtype=int)
     if idx.size:
