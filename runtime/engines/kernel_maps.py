@@ -13,10 +13,13 @@ compiler the virtual machine's map is used.
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
+
 import numpy as np
 
 from ... import generated
-from . import native, rolling
+from . import native
 
 SIZES = (8, 64, 512, 4096)   # pairs per compiled map; more than the largest take several calls
 
@@ -28,7 +31,8 @@ def library(kernel: str) -> native.Library:
 
     def load() -> native.Library:
         key = {"engine": "movosc-kernel-maps", "kernel": kernel, "sizes": list(SIZES),
-               "sources": rolling.source_digest(), "kernels": generated.verify().get("files")}
+               "source": hashlib.sha256(Path(__file__).read_bytes()).hexdigest(),   # this module shapes the maps
+               "kernels": generated.verify().get("files")}
 
         def build():
             f = generated.load(kernel)
