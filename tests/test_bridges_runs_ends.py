@@ -151,18 +151,11 @@ def test_multibody_vehicles_both_ways_agree_in_both_formulations_on_elastic_ends
     """A half car (rear axle behind the body's centre: negative offset) entering at z = 0 and a quarter car
     entering at z = L: four crossings of multi-DOF vehicles on non-vanishing end modes; the formulations'
     difference falls by 4 when dt halves (2 +- 0.2 in log2)."""
-    deck = dict(kind="continuous", spans=[20.0, 25.0], left="elastic", left_vertical_stiffness=2e8, right="elastic",
-                right_vertical_stiffness=3e8, damping_ratio=0.02, **SECTION)
-    axle = dict(suspension_damping=2e4, tyre_stiffness=3.5e6, tyre_damping=2e3)
-    vehicles = [dict(model="half_car", body_mass=12000.0, pitch_inertia=6e4, entry_time=0.0, speed=22.0,
-                     axle=[dict(offset=1.8, unsprung_mass=700.0, suspension_stiffness=4e5, **axle),
-                           dict(offset=-2.2, unsprung_mass=800.0, suspension_stiffness=5e5, **axle)]),
-                dict(model="quarter_car", sprung_mass=4000.0, unsprung_mass=400.0, suspension_stiffness=2e5,
-                     suspension_damping=1e4, tyre_stiffness=1.5e6, tyre_damping=3e3, entry_time=0.3, speed=-18.0)]
+    from movosc.runtime.studies.verification.bridge_ends import vehicles_both_ways
+
     diff = []
     for dt in (4e-4, 2e-4):
-        sc = Scenario.from_dict({"bridge": deck, "vehicle": vehicles,
-                                 "analysis": dict(modes=6, t_start=-0.05, t_end=2.9, dt=dt)})
+        sc = vehicles_both_ways(dt)
         ra, rr = run(sc, "absolute"), run(sc, "relative")
         diff.append(max(np.max(abs(ra.q_beam - rr.q_beam)) / np.max(abs(ra.q_beam - ra.system.static_modal())),
                         np.max(abs(ra.forces - rr.forces)) / np.max(abs(ra.forces))))
