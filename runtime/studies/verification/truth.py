@@ -191,6 +191,24 @@ def truncation_bound(beam: BeamData, P: float, modes: int, x: float) -> float:
 
 
 # --- moving mass (k -> infinity) -------------------------------------------------------------------
+def rk4_across(rhs, y: np.ndarray, a: float, b: float, crossings, substeps: int) -> np.ndarray:
+    """y advanced from a to b by classical RK4, `substeps` steps on each piece of [a, b] cut at the
+    crossings inside it (where the coefficients jump); rhs(time, y) is evaluated 1e-9 h inside a
+    piece at its ends (its one-sided value there), so each piece keeps the fourth order."""
+    cuts = [a] + [x for x in crossings if a < x < b] + [b]
+    for a_, b_ in zip(cuts[:-1], cuts[1:]):
+        h = (b_ - a_) / substeps
+        eps = 1e-9 * h
+        for k in range(substeps):
+            s = a_ + k * h
+            k1 = rhs(s + eps, y)
+            k2 = rhs(s + h / 2, y + h / 2 * k1)
+            k3 = rhs(s + h / 2, y + h / 2 * k2)
+            k4 = rhs(s + h - eps, y + h * k3)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y
+
+
 def moving_mass(beam: BeamData, m: float, g: float, v: float, modes: int, t: np.ndarray,
                 substeps: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """Modal coordinates q(t) (len(t), modes) and contact force f(t) [N] for a mass m rigidly riding
@@ -227,18 +245,7 @@ def moving_mass(beam: BeamData, m: float, g: float, v: float, modes: int, t: np.
     f_out[0] = accel(t[0], y[:modes], y[modes:])[1]
     crossing = (0.0, L / v)
     for i in range(1, t.size):
-        a, b = t[i - 1], t[i]
-        cuts = [a] + [c for c in crossing if a < c < b] + [b]
-        for a_, b_ in zip(cuts[:-1], cuts[1:]):
-            h = (b_ - a_) / substeps
-            eps = 1e-9 * h  # one-sided evaluation inside the sub-interval at its ends
-            for k in range(substeps):
-                s = a_ + k * h
-                k1 = rhs(s + eps, y)
-                k2 = rhs(s + h / 2, y + h / 2 * k1)
-                k3 = rhs(s + h / 2, y + h / 2 * k2)
-                k4 = rhs(s + h - eps, y + h * k3)
-                y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        y = rk4_across(rhs, y, t[i - 1], t[i], crossing, substeps)
         q_out[i] = y[:modes]
-        f_out[i] = accel(b, y[:modes], y[modes:])[1]
+        f_out[i] = accel(t[i], y[:modes], y[modes:])[1]
     return q_out, f_out

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .truth import BeamData
+from .truth import BeamData, rk4_across
 
 
 def lever_rule(weight: float, front: float, rear: float) -> tuple[float, float]:
@@ -101,16 +101,7 @@ def sprung_mass_on_rigid_wheel(beam: BeamData, sprung_mass: float, stiffness: fl
     crossings = (0.0, L / v)
     for i in range(1, t.size):
         a, b = t[i - 1], t[i]
-        cuts = [a] + [x for x in crossings if a < x < b] + [b]
-        for a_, b_ in zip(cuts[:-1], cuts[1:]):
-            h = (b_ - a_) / substeps
-            eps = 1e-9 * h  # one-sided evaluation inside the sub-interval at its ends
-            for s in a_ + h * np.arange(substeps):
-                k1 = rates(s + eps, y)[0]
-                k2 = rates(s + h / 2, y + h / 2 * k1)[0]
-                k3 = rates(s + h / 2, y + h / 2 * k2)[0]
-                k4 = rates(s + h - eps, y + h * k3)[0]
-                y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        y = rk4_across(lambda s, y_: rates(s, y_)[0], y, a, b, crossings, substeps)
         Q[i], Y[i] = y[:n], y[2 * n]
         F[i] = rates(b - 1e-9 * (b - a), y)[1]      # the left limit at an exit node
     return Q, F, Y
