@@ -130,17 +130,8 @@ def one_case() -> dict:
     from movosc.runtime.simulate import simulate
     from movosc.runtime.studies.rail import cases
     from movosc.runtime.studies.rail import plan as P
-    from movosc.runtime.studies.rail.run import DEFAULT
 
-    opts = P.Options(line_speed=300, trains=("HSLM-A4",), step=30.0, refine=0.0)
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        mc = P.mass_cases(dict(DEFAULT), opts)[0]
-    tp = mc.trains[0]
-    d = P.case_data(mc, tp, 70.0)
-    spec = cases.CaseSpec(mc.label, tp.label, 70.0, tuple(mc.probes), mc.deflection_probe, 1.0)
+    _, d, spec = _case_at_70(P.Options(line_speed=300, trains=("HSLM-A4",), step=30.0, refine=0.0))
     sc = Scenario.from_dict(d)
     res = simulate(sc)                       # builds (or loads) the compiled library
     g = grid_mod.for_scenario(sc)
@@ -165,21 +156,33 @@ def one_case() -> dict:
             "loadavg_1min": load0}
 
 
-def interaction_case() -> dict:
+def _case_at_70(opts):
+    """(mass case, case data, CaseSpec) of the first train of the first mass case of the default
+    deck at 70 m/s."""
+    import warnings
+
     from movosc.runtime.studies.rail import cases
     from movosc.runtime.studies.rail import plan as P
     from movosc.runtime.studies.rail.run import DEFAULT
-
-    opts = P.Options(line_speed=300, interaction=str(ROOT / "examples" / "rail" / "interaction_train.toml"),
-                     step=30.0, refine=0.0)
-    import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         mc = P.mass_cases(dict(DEFAULT), opts)[0]
         tp = mc.trains[0]
         d = P.case_data(mc, tp, 70.0)
-        spec = cases.CaseSpec(mc.label, tp.label, 70.0, tuple(mc.probes), mc.deflection_probe, 1.0)
+    return mc, d, cases.CaseSpec(mc.label, tp.label, 70.0, tuple(mc.probes), mc.deflection_probe, 1.0)
+
+
+def interaction_case() -> dict:
+    import warnings
+
+    from movosc.runtime.studies.rail import cases
+    from movosc.runtime.studies.rail import plan as P
+
+    mc, d, spec = _case_at_70(P.Options(line_speed=300, step=30.0, refine=0.0,
+                                        interaction=str(ROOT / "examples" / "rail" / "interaction_train.toml")))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
         t0 = time.perf_counter()
         first = cases.run_case(0, d, spec)
         t_first = time.perf_counter() - t0
