@@ -21,7 +21,7 @@ def _draws_figures(argv: list[str]) -> bool:
     return argv[:1] == ["run"] and not {"--no-figures", "-h", "--help"} & set(argv)
 
 
-FORKSERVER_PRELOAD = ["movosc.runtime.studies.sweep.core"]   # = studies/sweep/backends.PRELOAD (tested)
+FORKSERVER_PRELOAD = ["movosc.runtime.studies.sweep.worker_start"]   # = studies/sweep/backends.PRELOAD (tested)
 
 
 def _uses_worker_processes(argv: list[str]) -> bool:

@@ -17,7 +17,8 @@ from .grid import TimeGrid
 from .slot_terms import CONTACT_U, SLOT_U
 from .slots import Kind, vehicle_params
 
-LANES = 8
+LANES = 2   # a sweep case of the paper's example displaces one vehicle: eight lanes did eight times its work
+            # (0.5 ms of a 9 ms case); a train's displaced cars take LANES at a time, a roll per group
 
 
 def _bank_step(formulation: str, kind: Kind, n_b: int, n_mode_par: int) -> ca.Function:

@@ -14,6 +14,7 @@ compiler the virtual machine's map is used.
 from __future__ import annotations
 
 import hashlib
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -44,29 +45,64 @@ def library(kernel: str) -> native.Library:
     return native.remembered(memo, load)
 
 
-def evaluate(kernel: str, inputs: list[np.ndarray]) -> list[np.ndarray]:
-    """The kernel's outputs (one flat array each) at the pairs of scalar inputs (equal-length arrays)."""
+def evaluate(kernel: str, inputs: list) -> list[np.ndarray]:
+    """The kernel's outputs (one flat array each) at the pairs of scalar inputs: equal-length arrays,
+    or numbers, which hold for every pair."""
     lib = library(kernel)
-    K = int(np.size(inputs[0]))
+    K = next((int(np.size(a)) for a in inputs if np.ndim(a)), 1)
     if not lib.native:                       # no compiler: the virtual machine's map, in one call
-        res = generated.mapped(kernel, K)(*[np.reshape(np.asarray(a, dtype=float), (1, K)) for a in inputs])
+        res = generated.mapped(kernel, K)(*[np.broadcast_to(np.asarray(a, dtype=float), K).reshape(1, K)
+                                            for a in inputs])
         res = res if isinstance(res, (list, tuple)) else [res]
         return [np.asarray(r).ravel() for r in res]
     big = SIZES[-1]
-    n = next((s for s in SIZES if s >= K), -(-K // big) * big)     # padded length
+    if K <= big:                             # one call, on memory bound to the buffer once
+        size = next(s for s in SIZES if s >= K)
+        args, out, ev = _bound(lib, kernel, size, len(inputs))
+        _fill(args, inputs, K)
+        ev()
+        return [o[:K].copy() for o in out]
+    n = -(-K // big) * big                   # padded length: several calls of the largest map
     args = [np.empty(n) for _ in inputs]
-    for a, x in zip(args, inputs):
-        a[:K] = x
-        a[K:] = a[K - 1] if K else 0.0
-    n_out = lib[f"{kernel}_pairs_{SIZES[0]}"].n_out()
+    _fill(args, inputs, K)
+    n_out = lib.functions[f"{kernel}_pairs_{big}"].n_out()
     out = [np.empty(n) for _ in range(n_out)]
-    size = n if n <= big else big
-    buf, ev = lib.buffer(f"{kernel}_pairs_{size}")
-    for k in range(0, n, size):
-        views = [memoryview(a[k:k + size]) for a in args] + [memoryview(o[k:k + size]) for o in out]
+    buf, ev = lib.buffer(f"{kernel}_pairs_{big}")
+    for k in range(0, n, big):
+        views = [memoryview(a[k:k + big]) for a in args] + [memoryview(o[k:k + big]) for o in out]
         for j in range(len(args)):
             buf.set_arg(j, views[j])
         for j in range(n_out):
             buf.set_res(j, views[len(args) + j])
         ev()
     return [o[:K] for o in out]
+
+
+def _fill(args: list[np.ndarray], inputs: list, K: int) -> None:
+    """The inputs into the padded argument arrays: arrays then copies of their last value, numbers
+    everywhere."""
+    for a, x in zip(args, inputs):
+        if np.ndim(x):
+            a[:K] = x
+            a[K:] = a[K - 1] if K else 0.0
+        else:
+            a[:] = x
+
+
+def _bound(lib: native.Library, kernel: str, size: int, n_in: int):
+    """(argument arrays, result arrays, evaluate) of the map of `size` pairs, bound to a buffer of its
+    own once per library and thread (setting the pointers cost 3 us each, 7 a call)."""
+    name = f"{kernel}_pairs_{size}"
+    bound = lib.__dict__.setdefault("_buffers", {})
+    key = ("bound", name, threading.get_ident())
+    if key not in bound:
+        buf, ev = lib.functions[name].buffer()
+        args = [np.empty(size) for _ in range(n_in)]
+        out = [np.empty(size) for _ in range(lib.functions[name].n_out())]
+        for j, a in enumerate(args):
+            buf.set_arg(j, memoryview(a))
+        for j, o in enumerate(out):
+            buf.set_res(j, memoryview(o))
+        bound[key] = (args, out, buf, ev)     # the buffer is kept with the memory it points to
+    args, out, _, ev = bound[key]
+    return args, out, ev

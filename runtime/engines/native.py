@@ -25,6 +25,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -58,11 +59,14 @@ class Library:
         return self.functions[name]
 
     def buffer(self, name: str):
-        """(FunctionBuffer, evaluate) of Function `name`, made once: zero-copy calls with NumPy memory."""
+        """(FunctionBuffer, evaluate) of Function `name`, made once per thread: zero-copy calls with
+        NumPy memory (a buffer holds its call's pointers and work memory, so threads, e.g. those of
+        a Dask worker, each need their own)."""
         cache = self.__dict__.setdefault("_buffers", {})
-        if name not in cache:
-            cache[name] = self.functions[name].buffer()
-        return cache[name]
+        key = (name, threading.get_ident())
+        if key not in cache:
+            cache[key] = self.functions[name].buffer()
+        return cache[key]
 
 
 def cache_root(cache_dir: str | os.PathLike | None = None) -> Path:
@@ -130,20 +134,32 @@ def load(key_data: dict, names: list[str], build: Callable[[], list[ca.Function]
 
 
 _REMEMBERED: dict[tuple, Library] = {}   # this process's libraries by their callers' own cheap keys
+_CHECKED: dict[tuple, float] = {}        # when each was last found on disk and marked used (monotonic s)
+RECHECK_SECONDS = 1.0                    # how often a remembered library's cache entry is looked at again
 
 
 def remembered(memo: tuple, load: Callable[[], Library]) -> Library:
     """`load()` once per process and `memo` (a caller's cheap key: what defines the build, the cache
     folder, the compiler), skipping the hash of the full cache key on later calls (0.3 ms each,
-    which a sweep pays per case). A later call gets the same Functions and buffers, `built` False,
-    and marks the cache entry as used."""
+    which a sweep pays per case). A later call gets the same Functions and buffers, `built` False;
+    at most once every RECHECK_SECONDS it also checks that the cache entry is still there (else
+    loads it again) and marks it as used (two file system calls, 10 us, which a sweep case paid six
+    times)."""
     hit = _REMEMBERED.get(memo)
-    if hit is not None and (not hit.native or (hit.path / LIBRARY).exists()):
-        touch(hit)
+    if hit is not None and hit.native:
+        now = time.monotonic()
+        if now - _CHECKED.get(memo, -RECHECK_SECONDS) >= RECHECK_SECONDS:
+            if not (hit.path / LIBRARY).exists():
+                hit = None
+            else:
+                touch(hit)
+                _CHECKED[memo] = now
+    if hit is not None:
         again = Library(hit.functions, hit.native, hit.path, info=hit.info)
         again.__dict__["_buffers"] = hit.__dict__.setdefault("_buffers", {})
         return again
     lib = _REMEMBERED[memo] = load()
+    _CHECKED[memo] = time.monotonic()
     return lib
 
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -69,6 +70,23 @@ def mode_derivatives(scenario: Scenario, z: np.ndarray) -> tuple[np.ndarray, np.
     return b.mode_values(z, nb), b.mode_values(z, nb, 1), b.mode_values(z, nb, 2)
 
 
+@lru_cache(maxsize=32)
+def _deck_numbers(b, nb: int, g: float) -> tuple[np.ndarray, np.ndarray]:
+    """(omega_j^2, phi_j(l_b/2)) of a deck (read-only): once per deck in a process, as a sweep's
+    cases share it (the kernel call in the virtual machine cost 0.15 ms a case)."""
+    if isinstance(b, Beam):
+        j = np.arange(1, nb + 1, dtype=float)
+        bm = generated.mapped("movosc_beam_mode", nb)(j=j, l_b=b.length, rhoA=b.mass_per_length,
+                                                       EJ=b.bending_stiffness, zeta_b=b.damping_ratio, g=g)
+        omega2 = np.asarray(bm["omega2"]).ravel()
+    else:
+        omega2 = b.frequencies(nb) ** 2
+    phi_mid = b.mode_values(np.array([b.length / 2]), nb)[0]
+    for arr in (omega2, phi_mid):
+        arr.flags.writeable = False
+    return omega2, phi_mid
+
+
 class QuasiStatic:
     """The modal static influence line of a scenario's deck and its moving contact loads (no simulation).
 
@@ -79,17 +97,11 @@ class QuasiStatic:
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
-        b, nb = scenario.beam, scenario.n_modes
-        if isinstance(b, Beam):
-            j = np.arange(1, nb + 1, dtype=float)
-            bm = generated.mapped("movosc_beam_mode", nb)(j=j, l_b=b.length, rhoA=b.mass_per_length,
-                                                           EJ=b.bending_stiffness, zeta_b=b.damping_ratio,
-                                                           g=scenario.analysis.gravity)
-            self.omega2 = np.asarray(bm["omega2"]).ravel()
-        else:
-            self.omega2 = b.frequencies(nb) ** 2
-        self.phi_mid = b.mode_values(np.array([b.length / 2]), nb)[0]
         g = scenario.analysis.gravity
+        try:
+            self.omega2, self.phi_mid = _deck_numbers(scenario.beam, scenario.n_modes, g)
+        except TypeError:                               # an unhashable bridge: no cache
+            self.omega2, self.phi_mid = _deck_numbers.__wrapped__(scenario.beam, scenario.n_modes, g)
         self.laws = [ref.law for ref in scenario.contacts]
         self.weights = np.concatenate([np.asarray(v.static_contact_forces(g), dtype=float).ravel()
                                        for v in scenario.vehicles])
@@ -110,14 +122,17 @@ class QuasiStatic:
 
     def midspan(self, t: np.ndarray) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        z = self._positions(t)
+        return self._midspan_at(self._positions(t))
+
+    def _midspan_at(self, z: np.ndarray) -> np.ndarray:
+        """u_qs with the contacts at z (n_c, N)."""
         return self.weights @ self.influence_line(z.ravel()).reshape(z.shape)
 
     def _with_rates(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """u_qs(t) and its first two time derivatives (chain rule through z_c(t); one kernel call)."""
         z = self._positions(t)
-        zd = np.array([np.broadcast_to(law.zd(t), t.shape) for law in self.laws])
-        zdd = np.array([np.broadcast_to(law.zdd(t), t.shape) for law in self.laws])
+        zd = np.array([law.zd(t) for law in self.laws])          # arrays of t's shape
+        zdd = np.array([law.zdd(t) for law in self.laws])
         on = (z > 0) & (z < self.scenario.beam.length)
         il, dil, ddil = (np.zeros(z.shape) for _ in range(3))
         if on.any():
@@ -147,7 +162,7 @@ class QuasiStatic:
         if keep[-1] != t.size - 1:
             keep = np.append(keep, t.size - 1)
         ts = t[keep]
-        u = self.midspan(ts)
+        u = self._midspan_at(z[:, keep])       # = midspan(ts): the positions are elementwise in t
         interior = np.r_[True, u[1:] >= u[:-1]] & np.r_[u[:-1] >= u[1:], True]
         peaks = np.flatnonzero(interior)
         peaks = peaks[np.argsort(-u[peaks], kind="stable")][:candidates]

@@ -162,10 +162,16 @@ def _sine_values(length: float, rhoA: float, n: int, z: np.ndarray) -> tuple[np.
     (mode, point) pair, compiled as a map (engines/kernel_maps.py)."""
     from ...engines import kernel_maps
 
-    K = n * z.size
-    outs = kernel_maps.evaluate("movosc_mode_shape", [np.tile(np.arange(1, n + 1, dtype=float), z.size),
-                                                      np.repeat(z, n), np.full(K, length), np.full(K, rhoA)])
+    outs = kernel_maps.evaluate("movosc_mode_shape", [_mode_numbers(n, z.size), np.repeat(z, n), length, rhoA])
     return tuple(o.reshape(z.size, n) for o in outs)
+
+
+@lru_cache(maxsize=64)
+def _mode_numbers(n: int, points: int) -> np.ndarray:
+    """1..n repeated for each of `points` points (the j input of _sine_values; read-only)."""
+    j = np.tile(np.arange(1, n + 1, dtype=float), points)
+    j.flags.writeable = False
+    return j
 
 
 @lru_cache(maxsize=256)

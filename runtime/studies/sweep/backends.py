@@ -59,8 +59,8 @@ def serial(tasks: Iterable[Task], run) -> Iterator[dict]:
 
 
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-PRELOAD = ["movosc.runtime.studies.sweep.core"]   # what the forkserver imports once for every worker (launcher.py
-                                                  # may have started it already, with the same list)
+PRELOAD = ["movosc.runtime.studies.sweep.worker_start"]   # what the forkserver imports once for every worker
+                                                          # (launcher.py may have started it, with the same list)
 
 
 def _context():

@@ -153,9 +153,13 @@ def standard_figures(result, out: Path) -> dict[str, Path]:
     if not any(r["status"] == "ok" for r in result.rows):
         return {}
     result.rows    # typed once, before a fork, so that both processes have them
-    jobs = [lambda: {"fig_daf": daf(result, out / "daf.png")},
-            lambda: {"fig_forces": forces(result, out / "forces.png")},
+    # two processes draw the even and the odd jobs: the two heavy figures (forces, envelope: 0.26 s
+    # each for 1,000 cases) go one to each, with one light one (0.14 s)
+    jobs = [lambda: {"fig_forces": forces(result, out / "forces.png")},
+            lambda: {"fig_daf": daf(result, out / "daf.png")},
             lambda: {"fig_deck_acceleration": deck_acceleration(result, out / "deck_acceleration.png")}]
     if result.envelope is not None:
-        jobs.append(lambda: {"fig_envelope": envelope(result, out / "envelope.png")})
-    return parallel_figures.draw(jobs)
+        jobs.insert(1, lambda: {"fig_envelope": envelope(result, out / "envelope.png")})
+    order = ("fig_daf", "fig_forces", "fig_deck_acceleration", "fig_envelope")
+    drawn = parallel_figures.draw(jobs)
+    return {k: drawn[k] for k in order if k in drawn}
