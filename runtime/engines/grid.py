@@ -17,7 +17,6 @@ node would see the earlier oscillator snapped back onto its support, on the wron
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Callable
@@ -97,21 +96,20 @@ def build(t_start: float, t_end: float, dt: float, crossings: list[tuple[float, 
     if n > 1 and nodes[-1] - nodes[-2] < snap * dt:
         nodes = np.delete(nodes, -2)
     at = ties(crossings, at_support) if align else {c[0]: c[0] for c in crossings}
-    nodes = nodes.tolist()               # Python floats: bisect and list.insert are fast here
-    fixed = {0, len(nodes) - 1}          # indices of nodes that must not move: the ends, and the events
-    if align:
+    fixed = {0, nodes.size - 1}          # indices of nodes that must not move: the ends, and the events
+    if align:                            # a few events: an insertion copies the nodes, a list round trip cost more
         for tc in sorted(set(at.values()) | set(instants)):
-            i = bisect.bisect_left(nodes, tc)
-            near = [k for k in (i - 1, i) if 0 <= k < len(nodes) and abs(nodes[k] - tc) < snap * dt]
+            i = int(np.searchsorted(nodes, tc))          # = bisect_left
+            near = [k for k in (i - 1, i) if 0 <= k < nodes.size and abs(float(nodes[k]) - tc) < snap * dt]
             movable = [k for k in near if k not in fixed or nodes[k] == tc]
             if movable:
-                k = min(movable, key=lambda k: abs(nodes[k] - tc))
+                k = min(movable, key=lambda k: abs(float(nodes[k]) - tc))
                 nodes[k] = tc
                 fixed.add(k)
             elif t_start < tc < t_end:
-                nodes.insert(i, tc)
+                nodes = np.insert(nodes, i, tc)
                 fixed = {k + (k >= i) for k in fixed} | {i}
-    t = np.array(nodes)
+    t = nodes
     events: dict[int, list[Crossing]] = {}
     for tc in instants:
         idx = int(np.argmin(np.abs(t - tc)))

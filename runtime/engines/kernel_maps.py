@@ -22,7 +22,8 @@ import numpy as np
 from ... import generated
 from . import native
 
-SIZES = (8, 64, 512, 4096)   # pairs per compiled map; more than the largest take several calls
+SIZES = (8, 32, 128, 256, 512, 1024, 2048, 4096)   # pairs per compiled map (padding wastes at most 3/4, and at
+                                                    # most 1/2 above 128; a pair costs 40 ns); more than 4096: several calls
 
 
 def library(kernel: str) -> native.Library:

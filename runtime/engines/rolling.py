@@ -18,7 +18,8 @@ import casadi as ca
 import numpy as np
 
 ENGINE_VERSION = 3            # of the compiled Functions' shape (a cache key part, with source_digest)
-CHUNKS = (1000, 100, 10, 1)   # nodes per compiled chunk; a run of N nodes is a sum of these
+CHUNKS = (1000, 300, 100, 30, 10, 3, 1)   # nodes per compiled chunk; a run of N nodes is a sum of these (the
+                                        # 3s halve the calls of a digit-by-digit sum: 3-7 us each)
 FLAT = 100                    # the largest chunk made of direct step calls
 
 

@@ -116,7 +116,12 @@ class Scenario:
         return f"oscillator[{i + 1}]" if where == "oscillator[1]" else where
 
     def advice(self) -> list[str]:
-        return checks.advice(self)
+        """Warnings about the data (checks.advice), worked out once: the scenario is immutable."""
+        return list(self._advice)
+
+    @cached_property
+    def _advice(self) -> tuple[str, ...]:
+        return tuple(checks.advice(self))
 
     # --- derived quantities ----------------------------------------------------------------------
     @property

@@ -3,7 +3,8 @@
 A figure job is a callable returning {key: path} that writes its PNG. `draw(jobs)` forks once when
 that is safe (Linux, exactly one OS thread: a plain fork of a threaded process could copy a lock
 another thread holds) and matplotlib is already loaded (else the child would load it again); the
-child draws the odd jobs and sends their paths through a pipe, this process draws the even ones.
+child draws its share (the odd jobs unless told) and sends their paths through a pipe, this process
+draws the rest.
 If the fork or the child fails, this process draws what is missing (the same files). Used by the
 `movosc run` figure helper and by the sweep's figures.
 """
@@ -27,10 +28,13 @@ def single_threaded() -> bool:
         return False
 
 
-def draw(jobs: list[Job]) -> dict:
-    """Every job's {key: path}, in job order."""
+def draw(jobs: list[Job], child: set[int] | None = None) -> dict:
+    """Every job's {key: path}, in job order. child: the indices of the jobs the fork draws (default
+    the odd ones; a fork's figure costs up to 1.5 times the same in this process, its pages being
+    copied on first write)."""
+    child = set(range(1, len(jobs), 2)) if child is None else set(child)
     pid = -1
-    if len(jobs) > 1 and "matplotlib.figure" in sys.modules and single_threaded():
+    if len(jobs) > 1 and child and "matplotlib.figure" in sys.modules and single_threaded():
         try:
             r, w = os.pipe()
             pid = os.fork()
@@ -40,13 +44,13 @@ def draw(jobs: list[Job]) -> dict:
         os.close(r)
         code = 1
         try:
-            mine = {i: job() for i, job in enumerate(jobs) if i % 2}
+            mine = {i: job() for i, job in enumerate(jobs) if i in child}
             with os.fdopen(w, "wb") as fh:
                 fh.write(pickle.dumps({i: {k: str(v) for k, v in p.items()} for i, p in mine.items()}))
             code = 0
         finally:
             os._exit(code)
-    done = {i: job() for i, job in enumerate(jobs) if pid < 0 or i % 2 == 0}
+    done = {i: job() for i, job in enumerate(jobs) if pid < 0 or i not in child}
     if pid > 0:
         os.close(w)
         with os.fdopen(r, "rb") as fh:

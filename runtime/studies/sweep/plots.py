@@ -153,13 +153,13 @@ def standard_figures(result, out: Path) -> dict[str, Path]:
     if not any(r["status"] == "ok" for r in result.rows):
         return {}
     result.rows    # typed once, before a fork, so that both processes have them
-    # two processes draw the even and the odd jobs: the two heavy figures (forces, envelope: 0.26 s
-    # each for 1,000 cases) go one to each, with one light one (0.14 s)
+    # a fork draws the heaviest figure (the envelopes, 0.17 s for 1,000 cases here, 0.27 s in the
+    # fork), this process the three others (0.10-0.14 s each): measured, the pairs were uneven
     jobs = [lambda: {"fig_forces": forces(result, out / "forces.png")},
             lambda: {"fig_daf": daf(result, out / "daf.png")},
             lambda: {"fig_deck_acceleration": deck_acceleration(result, out / "deck_acceleration.png")}]
     if result.envelope is not None:
-        jobs.insert(1, lambda: {"fig_envelope": envelope(result, out / "envelope.png")})
+        jobs.insert(0, lambda: {"fig_envelope": envelope(result, out / "envelope.png")})
     order = ("fig_daf", "fig_forces", "fig_deck_acceleration", "fig_envelope")
-    drawn = parallel_figures.draw(jobs)
+    drawn = parallel_figures.draw(jobs, child={0})
     return {k: drawn[k] for k in order if k in drawn}
