@@ -35,7 +35,10 @@ from typing import Callable
 
 import casadi as ca
 
-FLAGS = ("-O2", "-shared", "-fPIC")
+# hidden visibility but for CasADi's entry points (CASADI_SYMBOL_EXPORT, with GCC_HASCLASSVISIBILITY):
+# its helpers (casadi_copy, ...) were exported, so calls to them went through the PLT, could bind to
+# another movosc library's copy and were never inlined (3 % of a paper sweep case's instructions)
+FLAGS = ("-O2", "-shared", "-fPIC", "-fvisibility=hidden", "-DGCC_HASCLASSVISIBILITY")
 LIBRARY = "lib.so"
 MAX_ENTRIES = 64   # builds kept in the cache folder; the least recently used go first
 
