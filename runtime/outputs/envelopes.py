@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -75,6 +76,12 @@ class Envelope:
 
 def span_points(length: float, points: int = 51, supports=()) -> np.ndarray:
     """points equally spaced abscissae from 0 to l_b (both ends included), and the bearings `supports`."""
+    return _span_points(float(length), points, tuple(float(x) for x in supports)).copy()
+
+
+@lru_cache(maxsize=32)
+def _span_points(length: float, points: int, supports: tuple[float, ...]) -> np.ndarray:
+    """span_points, once per span (np.union1d sorts: 1 % of a paper sweep case)."""
     return np.union1d(np.linspace(0.0, length, points), np.asarray(supports, dtype=float))
 
 
