@@ -10,6 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 
 DPI = 130
+PNG_COMPRESSION = 3   # zlib level of the PNG writer: the default 6 spent 45 of a figure's 67 ms saving it,
+                      # level 3 takes 20 ms for files a fifth larger (44 against 36 kB for a run's midspan)
 MARGINS = {"left": 0.1, "right": 0.98, "bottom": 0.11, "top": 0.93, "hspace": 0.12}
 
 
@@ -29,5 +31,5 @@ def save(fig, path: Path, **margins) -> Path:
     m["bottom"] = min(0.4, m["bottom"] * 4.0 / h) if "bottom" not in margins else m["bottom"]
     m["top"] = 1.0 - min(0.2, (1.0 - m["top"]) * 4.0 / h) if "top" not in margins else m["top"]
     fig.subplots_adjust(**m)
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
     return path
