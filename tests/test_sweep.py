@@ -229,11 +229,24 @@ def test_batched_worker_tasks_equal_the_serial_sweep(serial, tmp_path, monkeypat
 
     assert [backends.batch_size(n, 2) for n in (1, 15, 16, 40, 1000, 10**6)] == [1, 1, 1, 2, 16, 16]
     monkeypatch.setattr(backends, "batch_size", lambda cases, workers: 3)
+    monkeypatch.setattr(backends, "task_size", lambda batch, left, in_flight: batch)   # no tail shrinking here
     seen = []
     sweep(small_paper(), GRID, out=tmp_path, workers=2, on_case=lambda o: seen.append(o["case"]), **OPTS)
     assert sorted(seen) == [0, 1, 2, 3]
     for name in ("cases.csv", "envelope.csv", "envelopes.jsonl"):
         assert (tmp_path / name).read_bytes() == (serial[1] / name).read_bytes()
+
+
+def test_worker_tasks_shrink_towards_the_end_and_cover_every_case():
+    from movosc.runtime.studies.sweep import backends
+
+    sizes, left = [], 1000
+    while left:
+        sizes.append(backends.task_size(16, left, 4))
+        left -= sizes[-1]
+    assert sum(sizes) == 1000 and max(sizes) == 16 and sizes[0] == 16
+    assert sizes[-8:] == [1] * 8                     # the last tasks are single cases
+    assert all(a >= b for a, b in zip(sizes, sizes[1:]))
 
 
 def test_two_worker_dask_local_cluster_equals_the_serial_sweep(serial, tmp_path, monkeypatch):

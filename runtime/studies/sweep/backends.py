@@ -86,6 +86,12 @@ def batch_size(cases: int, workers: int) -> int:
     return max(1, min(MAX_BATCH, cases // (8 * max(1, workers))))
 
 
+def task_size(batch: int, left: int, in_flight: int) -> int:
+    """Cases in the next task: the batch, down to 1 over the last 2 in_flight batches (a 2 in_flight-th
+    of the cases left), so that no worker waits for another's last full batch (0.1-0.2 s of a sweep)."""
+    return max(1, min(batch, left // (2 * in_flight)))
+
+
 _TUNED = False
 
 
@@ -104,17 +110,22 @@ def run_batch(run, tasks: list[Task]) -> list[dict]:
 def processes(tasks: Iterable[Task], run, workers: int, in_flight: int | None = None,
               cases: int = 0) -> Iterator[dict]:
     """Local worker processes (concurrent.futures): batch_size(cases, workers) cases per task, at most
-    in_flight tasks submitted at a time (default twice the workers)."""
+    in_flight tasks submitted at a time (default twice the workers). The tasks shrink towards the end
+    (at most a (2 in_flight)-th of the cases left each), so that the workers finish together instead
+    of one waiting for the other's last batch."""
     in_flight = in_flight or 2 * workers
     batch = batch_size(cases, workers)
     it = iter(tasks)
     pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=_context(), initializer=init_worker)
     pending: dict[futures.Future, list[int]] = {}
+    submitted = 0
     try:
         def submit_next() -> bool:
-            chunk = list(itertools.islice(it, max(1, batch)))
+            nonlocal submitted
+            chunk = list(itertools.islice(it, task_size(batch, cases - submitted, in_flight)))
             if not chunk:
                 return False
+            submitted += len(chunk)
             pending[pool.submit(run_batch, run, chunk)] = [task[0] for task in chunk]
             return True
 
