@@ -2,10 +2,10 @@
 
 A step is a Function (state, u, par) -> (next, outputs...): the state is carried from node to node,
 u has one column per node and par is shared by every node of a segment. `chunks` builds it rolled
-over n = 1, 10, 100 nodes as straight calls of the step and over 1,000 as ten calls of the 100-node
-chunk: par is passed by reference (CasADi's mapaccum would copy it once per node) and each node's
-outputs are written once per level. `roll` runs a segment of any length as a sum of chunks, writing
-the outputs straight into the caller's arrays (zero-copy buffers).
+over n = 1, 3, 10, 30, 100 nodes as straight calls of the step and over 300 and 1,000 as three and
+ten calls of the 100-node chunk: par is passed by reference (CasADi's mapaccum would copy it once
+per node) and each node's outputs are written once per level. `roll` runs a segment of any length
+as a sum of chunks, writing the outputs straight into the caller's arrays (zero-copy buffers).
 """
 
 from __future__ import annotations
