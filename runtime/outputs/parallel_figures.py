@@ -1,4 +1,4 @@
-"""Independent figures drawn by two processes: a fork draws every other one (two cores, half the time).
+"""Independent figures drawn by two processes: a fork draws its share (every other one unless told).
 
 A figure job is a callable returning {key: path} that writes its PNG. `draw(jobs)` forks once when
 that is safe (Linux, exactly one OS thread: a plain fork of a threaded process could copy a lock
