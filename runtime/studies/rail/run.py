@@ -33,7 +33,7 @@ from ...model import validation as val
 from ...model.bridges import Beam
 from ...model.files import load_toml
 from ...model.validation import ScenarioError
-from ..sweep.core import _atomic_write
+from ..sweep.files import _atomic_write
 from . import assessment, deck, en1991, report
 from . import cases as case_mod
 from .plan import MassCase, Options, describe, mass_cases, specs
