@@ -1,7 +1,8 @@
 """Verification against independent truths: `run()` executes the registered check families.
 
 harness.py holds the registry and the report (no family imports it back), truth.py the closed forms
-and independent solvers, cases.py and numerics.py the families (importing them registers them).
+and independent solvers, cases.py, limits_and_streams.py, numerics.py and the others the families
+(importing them registers them).
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ from . import (  # noqa: F401  (importing registers the families)  # noqa: F401
     bridge_ends,
     bridges,
     cases,
+    limits_and_streams,
     numerics,
+    numerics_convergence,
     profiles,  # noqa: F401
     rail,  # noqa: F401  (the railway family, studies/rail)
     vehicles,  # noqa: F401  (the vehicle family, issue 13)
