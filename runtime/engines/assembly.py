@@ -24,6 +24,7 @@ import numpy as np
 
 from ... import generated
 from ..model import Scenario
+from ..model.bridges.memo import per_deck
 
 TAGS = {"absolute": "abs", "relative": "rel"}
 MATS = ("k", "c", "m")
@@ -88,7 +89,11 @@ def _mode_outputs(tag: str) -> frozenset:
     return frozenset(generated.load(f"movosc_{tag}_contact_mode").name_out())
 
 
-def _deck_numbers(bridge, n_b: int, g: float) -> dict:
+@per_deck()
+def deck_numbers(bridge, n_b: int, g: float) -> dict:
+    """The deck's modal rows (omega^2, 2 zeta omega, static load), end values, mode kernel and whether
+    the modes vanish at the ends: once per (bridge, modes, gravity) in a process (a sweep over speeds
+    builds one System per case on the same deck)."""
     omega2 = bridge.frequencies(n_b) ** 2
     rows = generated.mapped("movosc_beam_rows", n_b)(omega2=omega2, zeta=bridge.damping_ratios(n_b))
     modal = {"omega2": np.asarray(rows["k"]).ravel(), "xi": np.asarray(rows["c"]).ravel(),
@@ -99,19 +104,6 @@ def _deck_numbers(bridge, n_b: int, g: float) -> dict:
     for arr in (*modal.values(), *ends.values()):
         arr.flags.writeable = False          # shared by every System of this deck
     return {"modal": modal, "ends": ends, "modes": bridge.mode_kernel(n_b), "ends_vanish": vanish}
-
-
-_deck_cached = lru_cache(maxsize=32)(_deck_numbers)
-
-
-def deck_numbers(bridge, n_b: int, g: float) -> dict:
-    """The deck's modal rows (omega^2, 2 zeta omega, static load), end values, mode kernel and whether
-    the modes vanish at the ends: once per (bridge, modes, gravity) in a process (a sweep over speeds
-    builds one System per case on the same deck)."""
-    try:
-        return _deck_cached(bridge, n_b, g)
-    except TypeError:                          # an unhashable bridge: no cache
-        return _deck_numbers(bridge, n_b, g)
 
 
 class System:

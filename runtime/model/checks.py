@@ -9,11 +9,11 @@ retained modes or a vehicle, or a vehicle that never reaches the deck.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .bridges.memo import per_deck
 from .validation import ScenarioError
 from .vehicles import Oscillator
 
@@ -28,14 +28,11 @@ BEAM_DATA = "beam.length, beam.density, beam.youngs_modulus, beam.area, beam.ine
 
 
 def _bridge_mass(s: "Scenario") -> float:
-    """The deck's mass [kg] (trapezoidal rule on 201 points), once per bridge: a sweep's cases share it."""
-    try:
-        return _mass_of(s.bridge)
-    except TypeError:                      # an unhashable bridge
-        return _mass_of.__wrapped__(s.bridge)
+    """The deck's mass [kg] (trapezoidal rule on 201 points)."""
+    return _mass_of(s.bridge)
 
 
-@lru_cache(maxsize=32)
+@per_deck()
 def _mass_of(bridge) -> float:
     z = np.linspace(0.0, bridge.length, 201)
     mu = bridge.mass_per_length_at(z)

@@ -29,12 +29,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
 from ... import generated
 from ..model import Beam, Scenario
+from ..model.bridges.memo import per_deck
 from ..model.validation import ScenarioError
 
 DECK_LIMITS = {"ballasted": 3.5, "direct": 5.0}   # m/s^2, EN 1990 A2, A2.4.4.2.1 (recommended values)
@@ -70,10 +70,10 @@ def mode_derivatives(scenario: Scenario, z: np.ndarray) -> tuple[np.ndarray, np.
     return b.mode_values(z, nb), b.mode_values(z, nb, 1), b.mode_values(z, nb, 2)
 
 
-@lru_cache(maxsize=32)
-def _deck_numbers(b, nb: int, g: float) -> tuple[np.ndarray, np.ndarray]:
-    """(omega_j^2, phi_j(l_b/2)) of a deck (read-only): once per deck in a process, as a sweep's
-    cases share it (the kernel call in the virtual machine cost 0.15 ms a case)."""
+@per_deck()
+def _quasi_static_numbers(b, nb: int, g: float) -> tuple[np.ndarray, np.ndarray]:
+    """(omega_j^2, phi_j(l_b/2)) of a deck (read-only), once per deck (the kernel call in the virtual
+    machine cost 0.15 ms a sweep case)."""
     if isinstance(b, Beam):
         j = np.arange(1, nb + 1, dtype=float)
         bm = generated.mapped("movosc_beam_mode", nb)(j=j, l_b=b.length, rhoA=b.mass_per_length,
@@ -98,10 +98,7 @@ class QuasiStatic:
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
         g = scenario.analysis.gravity
-        try:
-            self.omega2, self.phi_mid = _deck_numbers(scenario.beam, scenario.n_modes, g)
-        except TypeError:                               # an unhashable bridge: no cache
-            self.omega2, self.phi_mid = _deck_numbers.__wrapped__(scenario.beam, scenario.n_modes, g)
+        self.omega2, self.phi_mid = _quasi_static_numbers(scenario.beam, scenario.n_modes, g)
         self.laws = [ref.law for ref in scenario.contacts]
         self.weights = np.concatenate([np.asarray(v.static_contact_forces(g), dtype=float).ravel()
                                        for v in scenario.vehicles])
