@@ -240,11 +240,11 @@ def test_batched_worker_tasks_equal_the_serial_sweep(serial, tmp_path, monkeypat
 def test_worker_tasks_shrink_towards_the_end_and_cover_every_case():
     from movosc.runtime.studies.sweep import backends
 
-    sizes, left = [], 1000
-    while left:
-        sizes.append(backends.task_size(16, left, 4))
-        left -= sizes[-1]
-    assert sum(sizes) == 1000 and max(sizes) == 16 and sizes[0] == 16
+    tasks = [(i, {}, None) for i in range(1000)]
+    chunks = list(backends.batches(tasks, 1000, 2, 4))       # what both local processes and Dask submit
+    sizes = [len(c) for c in chunks]
+    assert [t for c in chunks for t in c] == tasks           # every case once, in order
+    assert max(sizes) == 16 and sizes[0] == 16
     assert sizes[-8:] == [1] * 8                     # the last tasks are single cases
     assert all(a >= b for a, b in zip(sizes, sizes[1:]))
 

@@ -41,8 +41,8 @@ def add_parser(sub) -> None:
                        help="run the cases on a Dask cluster: a scheduler address (tcp://host:8786) or 'local' "
                             "for a LocalCluster started for this sweep (needs pip install 'movosc[dask]')")
     p.add_argument("--in-flight", type=int, metavar="K",
-                   help="tasks submitted at a time (default: 2 x workers, each a batch of up to 16 cases; "
-                        "4 x threads on Dask, a case each)")
+                   help="tasks submitted at a time (default: 2 x workers, 4 x threads on Dask; each task a "
+                        "batch of up to 16 cases)")
     p.add_argument("--out", default="out/sweep", metavar="DIR", help="output folder (default: out/sweep)")
     p.add_argument("--resume", action="store_true", help="keep the completed cases in DIR/cases.csv, run the rest")
     p.add_argument("--retry-failed", action="store_true", help="with --resume, run the failed cases again")

@@ -185,8 +185,8 @@ def assess(scenario=None, options: Options | None = None, *, out: str | Path | N
         _atomic_write(paths["cases"], _header() + "".join(_line(done[k]) for k in sorted(done)))
         fh = open(paths["cases"], "a", newline="")
     index = {i: s for i, (_, s) in enumerate(todo_all)}
-    tasks = ((i, d, s) for i, (d, s) in enumerate(todo_all) if _key(s.__dict__) not in done)
-    outcomes = _backend(tasks, dask, workers, sum(1 for _, s in todo_all if _key(s.__dict__) not in done))
+    tasks = [(i, d, s) for i, (d, s) in enumerate(todo_all) if _key(s.__dict__) not in done]
+    outcomes = _backend(tasks, dask, workers, len(tasks))
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
     if show:

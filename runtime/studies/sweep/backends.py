@@ -42,15 +42,13 @@ def _failed(index: int, error: str) -> dict:
 
 def init_worker() -> None:
     """Worker start: ignore Ctrl-C (the parent handles it), keep freed memory for reuse
-    (runtime/engines/memory.py) and load every kernel once."""
+    (runtime/engines/memory.py) and load what every case needs (worker_start: already there in a
+    worker forked by the forkserver, which preloads it; imported here under spawn)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    from .... import generated
     from ...engines.memory import reuse_freed_memory
+    from . import worker_start  # noqa: F401
 
     reuse_freed_memory()
-
-    for name in generated.names():
-        generated.load(name)
 
 
 def serial(tasks: Iterable[Task], run) -> Iterator[dict]:
@@ -92,6 +90,15 @@ def task_size(batch: int, left: int, in_flight: int) -> int:
     return max(1, min(batch, left // (2 * in_flight)))
 
 
+def batches(tasks: Iterable[Task], cases: int, workers: int, in_flight: int) -> Iterator[list[Task]]:
+    """The tasks cut into the lists a worker runs at once (run_batch): batch_size(cases, workers)
+    cases each, fewer towards the end (task_size)."""
+    it, batch, left = iter(tasks), batch_size(cases, workers), cases
+    while chunk := list(itertools.islice(it, task_size(batch, left, in_flight))):
+        left -= len(chunk)
+        yield chunk
+
+
 _TUNED = False
 
 
@@ -109,23 +116,18 @@ def run_batch(run, tasks: list[Task]) -> list[dict]:
 
 def processes(tasks: Iterable[Task], run, workers: int, in_flight: int | None = None,
               cases: int = 0) -> Iterator[dict]:
-    """Local worker processes (concurrent.futures): batch_size(cases, workers) cases per task, at most
-    in_flight tasks submitted at a time (default twice the workers). The tasks shrink towards the end
-    (at most a (2 in_flight)-th of the cases left each), so that the workers finish together instead
-    of one waiting for the other's last batch."""
+    """Local worker processes (concurrent.futures): a batch of cases per task (batches(): up to
+    MAX_BATCH, fewer towards the end so that the workers finish together), at most in_flight tasks
+    submitted at a time (default twice the workers)."""
     in_flight = in_flight or 2 * workers
-    batch = batch_size(cases, workers)
-    it = iter(tasks)
+    chunks = batches(tasks, cases, workers, in_flight)
     pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=_context(), initializer=init_worker)
     pending: dict[futures.Future, list[int]] = {}
-    submitted = 0
     try:
         def submit_next() -> bool:
-            nonlocal submitted
-            chunk = list(itertools.islice(it, task_size(batch, cases - submitted, in_flight)))
-            if not chunk:
+            chunk = next(chunks, None)
+            if chunk is None:
                 return False
-            submitted += len(chunk)
             pending[pool.submit(run_batch, run, chunk)] = [task[0] for task in chunk]
             return True
 
@@ -174,7 +176,7 @@ def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
 
     "local" starts a LocalCluster of `workers` single-threaded worker processes (default: the CPU
     count) for the duration of the sweep. The workers of an existing cluster need movosc installed.
-    batch_size(cases, the cluster's threads) cases go in one task (run_batch), as for local processes.
+    The tasks are batches of cases (batches(), by the cluster's threads), as for local processes.
     """
     distributed = _dask()
     import logging
@@ -202,14 +204,13 @@ def dask(tasks: Iterable[Task], run, address: str, workers: int | None = None,
         raise
     slots = max(1, sum(client.nthreads().values()))
     in_flight = in_flight or 4 * slots
-    batch = batch_size(cases, slots)
-    it = iter(tasks)
+    chunks = batches(tasks, cases, slots, in_flight)
     ac = distributed.as_completed()
     pending: dict[str, tuple[list[int], Any]] = {}
     try:
         def submit_next() -> bool:
-            chunk = list(itertools.islice(it, max(1, batch)))
-            if not chunk:
+            chunk = next(chunks, None)
+            if chunk is None:
                 return False
             fut = client.submit(run_batch, run, chunk, pure=False)
             pending[fut.key] = ([task[0] for task in chunk], fut)

@@ -313,7 +313,7 @@ def sweep(scenario: Scenario | Mapping | str | Path | None = None, vary=(), *, o
     out: folder for cases.csv & co. (None: keep everything in memory). workers: local processes
     (None or 1: in this process), or with dask="local" the size of the LocalCluster (default: the
     CPU count). dask: "local" or a scheduler address. in_flight: tasks submitted at a time (local
-    workers take batches of cases, backends.batch_size; Dask a case per task).
+    workers and Dask take batches of cases, backends.batches).
     case_options: formulation, impulses, sigma, engine, after_exit, track, deck_limit,
     envelope_points, envelope_self_weight (see CaseOptions).
     on_case: called with each outcome as it completes, after its row is written.
