@@ -1,13 +1,12 @@
 """The call paths that keep a whole run near the engine's speed (issue 17): they must not change a bit.
 
 Rolled chunks of any length against node-by-node steps, kernel maps bound to their buffers per
-thread, the library memo that looks at the disk again, a fork drawing its share of the figures,
-cached span points, and the forkserver's preload of what every sweep worker needs.
+thread, the library memo that looks at the disk again, numbers kept per deck, cached span points,
+and the forkserver's preload of what every sweep worker needs.
 """
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
@@ -102,23 +101,19 @@ def test_a_remembered_library_whose_cache_entry_went_is_loaded_again(tmp_path, m
     assert again.built and (again.path / native.LIBRARY).exists()
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork and /proc are Linux's")
-def test_the_fork_draws_the_share_it_is_given(tmp_path, monkeypatch):
-    import matplotlib.figure  # noqa: F401  (draw forks only once matplotlib is loaded)
-    from movosc.runtime.outputs import parallel_figures
+def test_per_deck_numbers_are_worked_out_once_and_an_unhashable_deck_each_time():
+    from movosc.runtime.model.bridges.memo import per_deck
 
-    def job(i):
-        def run():
-            path = tmp_path / f"fig{i}.txt"
-            path.write_text(str(os.getpid()))
-            return {f"fig_{i}": path}
-        return run
+    calls = []
 
-    monkeypatch.setattr(parallel_figures, "single_threaded", lambda: True)
-    paths = parallel_figures.draw([job(i) for i in range(4)], child={0})
-    assert list(paths) == [f"fig_{i}" for i in range(4)]
-    pids = [int(paths[f"fig_{i}"].read_text()) for i in range(4)]
-    assert pids[0] != os.getpid() and pids[1:] == [os.getpid()] * 3
+    @per_deck()
+    def numbers(deck, n):
+        calls.append(n)
+        return n * 2
+
+    assert numbers(("deck", 1.0), 3) == numbers(("deck", 1.0), 3) == 6 and calls == [3]
+    assert numbers(["an", "unhashable", "deck"], 4) == numbers(["an", "unhashable", "deck"], 4) == 8
+    assert calls == [3, 4, 4]
 
 
 def test_span_points_are_cached_but_each_caller_gets_its_own_array():

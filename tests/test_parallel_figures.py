@@ -1,4 +1,5 @@
-"""parallel_figures.draw: every job drawn once, odd ones by a forked child, failures redrawn here."""
+"""parallel_figures.draw: every job drawn once, the odd ones (or those asked) by a forked child, failures
+redrawn here."""
 
 from __future__ import annotations
 
@@ -50,3 +51,13 @@ def test_a_threaded_process_draws_everything_itself(tmp_path, monkeypatch):
     monkeypatch.setattr(parallel_figures, "single_threaded", lambda: False)
     paths = parallel_figures.draw(_jobs(tmp_path))
     assert {int(p.read_text()) for p in paths.values()} == {os.getpid()}
+
+
+def test_the_fork_draws_the_share_it_is_given(tmp_path, monkeypatch):
+    import matplotlib.figure  # noqa: F401
+
+    monkeypatch.setattr(parallel_figures, "single_threaded", lambda: True)
+    paths = parallel_figures.draw(_jobs(tmp_path), child={0})
+    assert list(paths) == [f"fig_{i}" for i in range(5)]
+    pids = [int(paths[f"fig_{i}"].read_text()) for i in range(5)]
+    assert pids[0] != os.getpid() and pids[1:] == [os.getpid()] * 4
