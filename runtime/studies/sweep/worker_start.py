@@ -14,7 +14,7 @@ from .... import generated
 from ...engines import bank, compiled, kernel_maps  # noqa: F401
 from ...outputs import design_checks, envelopes  # noqa: F401
 from ...simulate import simulate  # noqa: F401
-from . import core  # noqa: F401
+from . import case  # noqa: F401  (run_case: what a worker runs)
 
 for _name in generated.names():
     generated.load(_name)
